@@ -1,0 +1,42 @@
+"""Actuator models behind one interface, chosen per joint group (legs, arm) from the env config."""
+
+from __future__ import annotations
+
+import torch
+
+from legged_fall.actuators.base import Actuator, torque_speed_limits
+from legged_fall.actuators.ideal_pd import IdealPD
+
+# config name -> class with from_config(cfg, joint_names, num_envs, dt, device)
+ACTUATOR_MODELS: dict[str, type[Actuator]] = {"ideal_pd": IdealPD}
+
+
+def make_actuator(cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device) -> Actuator:
+    """The actuator named by cfg.model for the given joints."""
+    if cfg.model not in ACTUATOR_MODELS:
+        raise ValueError(
+            f"unknown actuator model {cfg.model!r} for joints {joint_names[0]}..; choose one of "
+            f"{sorted(ACTUATOR_MODELS)}"
+        )
+    return ACTUATOR_MODELS[cfg.model].from_config(cfg, joint_names, num_envs, dt, device)
+
+
+class JointActuators:
+    """The robot's drives: one Actuator per joint group, assembled into the full (N, 18) torque."""
+
+    def __init__(self, groups: list[tuple[slice, Actuator]], num_joints: int) -> None:
+        self.groups = groups
+        self.num_joints = num_joints
+
+    def compute(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
+        tau = torch.empty_like(q)
+        for joints, actuator in self.groups:
+            tau[:, joints] = actuator.compute(q_target[:, joints], q[:, joints], qd[:, joints])
+        return tau
+
+    def reset(self, env_ids: torch.Tensor) -> None:
+        for _, actuator in self.groups:
+            actuator.reset(env_ids)
+
+
+__all__ = ["ACTUATOR_MODELS", "Actuator", "IdealPD", "JointActuators", "make_actuator", "torque_speed_limits"]

@@ -1,0 +1,181 @@
+"""N copies of the ALMA scene stepped across CPU threads by mujoco.batch, read out as torch tensors."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import torch
+from mujoco.batch import Batch
+
+from legged_fall.sim.model import SensorLayout, compile_model, sensor_layout
+from resources.robots import alma
+
+# MuJoCo's own instability checks (it resets a simulation that trips them)
+INSTABILITY_WARNINGS = [int(w) for w in (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)]
+
+
+@dataclass
+class SimState:
+    """Torch views of the simulator state; refreshed in place by every step (float64, on the sim's device)."""
+
+    base_pos: torch.Tensor  # (N, 3) world
+    base_quat: torch.Tensor  # (N, 4) wxyz, world
+    base_lin_vel: torch.Tensor  # (N, 3) world frame
+    base_ang_vel: torch.Tensor  # (N, 3) base frame
+    joint_pos: torch.Tensor  # (N, 18) in alma.JOINT_NAMES order
+    joint_vel: torch.Tensor  # (N, 18)
+    joint_acc: torch.Tensor  # (N, 18)
+    ground_force: torch.Tensor  # (N, B, 3) contact force from the ground on each of alma.ROBOT_BODIES
+    robot_force: torch.Tensor  # (N, B, 3) contact force from other robot bodies
+    body_acc: torch.Tensor  # (N, B, 3) proper acceleration of each body's COM (accelerometer: a - g), world
+    joint_force: torch.Tensor  # (N, 18, 3) internal (constraint) force transmitted by each joint
+    foot_force: torch.Tensor  # (N, 4, 3) ground contact force on each foot
+
+    @property
+    def contact_force(self) -> torch.Tensor:
+        """Total contact force on each body (ground and self-contact)."""
+        return self.ground_force + self.robot_force
+
+
+class BatchedSim:
+    """Holds N environments of one model; steps them all in one call per physics step."""
+
+    def __init__(
+        self,
+        num_envs: int,
+        nthread: int = 0,
+        device: str | torch.device = "cpu",
+        model: mujoco.MjModel | None = None,
+        max_joint_vel: float = 100.0,
+    ) -> None:
+        self.model = model if model is not None else compile_model()
+        self.num_envs = num_envs
+        self.device = torch.device(device)
+        self.dt = float(self.model.opt.timestep)
+        self.max_joint_vel = max_joint_vel
+        self.layout: SensorLayout = sensor_layout()
+        self.batch = Batch(self.model, nsim=num_envs, nthread=nthread)
+        self._qpos = self.batch.bind("qpos")
+        self._qvel = self.batch.bind("qvel")
+        self._qacc = self.batch.bind("qacc")
+        self._ctrl = self.batch.bind("ctrl")
+        self._sensordata = self.batch.bind("sensordata")
+        self._warned = self._instability_counts()
+        self._gravity = torch.tensor(self.model.opt.gravity, device=self.device)
+        self.body_ids = torch.tensor([self.model.body(b).id for b in alma.ROBOT_BODIES])
+        self.unstable = torch.zeros(num_envs, dtype=torch.bool, device=self.device)
+        self.unstable_count = 0
+        self.state = self._make_state()
+        self.reset()
+
+    # -- per-environment model parameters --------------------------------------------------------
+    def body_mass(self) -> np.ndarray:
+        """Live (N, nbody) per-environment body masses; write to randomise, then call set_const()."""
+        return self.batch.expand("body_mass")
+
+    def geom_friction(self) -> np.ndarray:
+        """Live (N, ngeom, 3) per-environment geom friction."""
+        return self.batch.expand("geom_friction")
+
+    def set_const(self) -> None:
+        """Recompute the constants derived from edited masses (subtree masses and the like)."""
+        self.batch.set_const()
+
+    def masses(self) -> torch.Tensor:
+        """(N, B) mass of each of alma.ROBOT_BODIES per environment."""
+        masses = self.batch.expanded("body_mass")
+        if masses is None:
+            masses = np.broadcast_to(self.model.body_mass, (self.num_envs, self.model.nbody))
+        return torch.as_tensor(np.ascontiguousarray(masses[:, self.body_ids.numpy()]), device=self.device)
+
+    # -- stepping ---------------------------------------------------------------------------------
+    def step(self, torque: torch.Tensor, nstep: int = 1) -> torch.Tensor:
+        """Apply (N, 18) joint torques for nstep physics steps; return the envs that went unstable."""
+        self._ctrl[:] = torque.detach().to("cpu", torch.float64).numpy()
+        self.batch.step(nstep=nstep)
+        self._refresh()
+        return self.unstable
+
+    def _instability_counts(self) -> np.ndarray:
+        return self.batch.warning[:, INSTABILITY_WARNINGS, 1].sum(axis=1)
+
+    def _refresh(self) -> None:
+        """Copy the bound arrays to the device (CUDA) and flag unstable envs."""
+        if self.device.type != "cpu":
+            self._copy_to_device()
+        counts = self._instability_counts()
+        warned = torch.from_numpy(counts > self._warned)
+        self._warned = counts
+        qvel = self.state.joint_vel
+        bad = warned.to(self.device) | ~torch.isfinite(qvel).all(1) | (qvel.abs() > self.max_joint_vel).any(1)
+        bad |= ~torch.isfinite(self.state.base_pos).all(1)
+        self.unstable = bad
+        self.unstable_count += int(bad.sum())
+
+    # -- reset ------------------------------------------------------------------------------------
+    def reset(self, env_ids: torch.Tensor | np.ndarray | None = None, qpos: torch.Tensor | None = None,
+              qvel: torch.Tensor | None = None) -> None:
+        """Reset env_ids (all if None) to the model defaults or to the given (n, nq) / (n, nv) states."""
+        ids = None if env_ids is None else np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64)
+        self.batch.reset(ids, stage=mujoco.mjtStage.mjSTAGE_NONE)
+        rows = slice(None) if ids is None else ids
+        if qpos is not None:
+            self._qpos[rows] = torch.as_tensor(qpos).detach().cpu().double().numpy()
+        if qvel is not None:
+            self._qvel[rows] = torch.as_tensor(qvel).detach().cpu().double().numpy()
+        self._ctrl[rows] = 0.0
+        self.batch.forward(ids)
+        self._warned = self._instability_counts()
+        if self.device.type != "cpu":
+            self._copy_to_device()
+        self.unstable[slice(None) if ids is None else torch.as_tensor(ids, device=self.device)] = False
+
+    # -- read-out ---------------------------------------------------------------------------------
+    def _views(self) -> dict[str, np.ndarray]:
+        n, lay, sd = self.num_envs, self.layout, self._sensordata
+
+        def vec3(block: tuple[int, int]) -> np.ndarray:
+            return sd[:, block[0]: block[0] + 3 * block[1]].reshape(n, block[1], 3)
+
+        return dict(
+            base_pos=self._qpos[:, 0:3], base_quat=self._qpos[:, 3:7],
+            base_lin_vel=self._qvel[:, 0:3], base_ang_vel=self._qvel[:, 3:6],
+            joint_pos=self._qpos[:, 7:], joint_vel=self._qvel[:, 6:], joint_acc=self._qacc[:, 6:],
+            ground_force=vec3(lay.ground_force), robot_force=vec3(lay.robot_force),
+            body_acc=vec3(lay.body_acc), joint_force=vec3(lay.joint_force), foot_force=vec3(lay.foot_force),
+        )
+
+    def _make_state(self) -> SimState:
+        """On the CPU the state tensors alias MuJoCo's arrays, so a step costs no copy at all."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # outputs are read-only numpy arrays
+            tensors = {k: torch.from_numpy(v) for k, v in self._views().items()}
+        if self.device.type != "cpu":
+            tensors = {k: v.to(self.device) for k, v in tensors.items()}
+        state = SimState(**tensors)
+        return state
+
+    def _copy_to_device(self) -> None:
+        for name, view in self._views().items():
+            getattr(self.state, name).copy_(torch.from_numpy(np.ascontiguousarray(view)), non_blocking=True)
+
+    def body_linear_acc(self) -> torch.Tensor:
+        """(N, B, 3) COM acceleration with gravity removed (the sensors report proper acceleration)."""
+        return self.state.body_acc + self._gravity
+
+    def state_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of (qpos, qvel) of every environment, for a later reset()."""
+        return self._qpos.copy(), self._qvel.copy()
+
+    def get_data(self, env: int) -> mujoco.MjData:
+        """One environment as an MjData with derived quantities computed, for rendering."""
+        data = self.batch.get_data(env)
+        mujoco.mj_forward(self.batch.get_model(env), data)
+        return data

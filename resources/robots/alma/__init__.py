@@ -1,0 +1,61 @@
+"""ALMA asset: joint order, default stance, limits and link groups beside the MJCF.
+
+Everything else in legged_fall reads the robot's names and numbers from here, never hard-codes them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+ASSET_DIR = Path(__file__).resolve().parent
+ROBOT_XML = ASSET_DIR / "alma.xml"
+SCENE_XML = ASSET_DIR / "scene.xml"
+
+LEGS = ("LF", "RF", "LH", "RH")
+LEG_JOINTS = tuple(f"{leg}_{j}" for leg in LEGS for j in ("HAA", "HFE", "KFE"))
+ARM_JOINTS = ("SH_ROT", "SH_FLE", "EL_FLE", "FA_ROT", "WR_FLE", "WR_ROT")
+JOINT_NAMES = LEG_JOINTS + ARM_JOINTS
+NUM_JOINTS = len(JOINT_NAMES)
+
+BASE_BODY = "base"
+HIP_BODIES = tuple(f"{leg}_hip" for leg in LEGS)
+THIGH_BODIES = tuple(f"{leg}_thigh" for leg in LEGS)
+SHANK_BODIES = tuple(f"{leg}_shank" for leg in LEGS)
+ARM_BODIES = ("arm_base", "shoulder", "upper_arm", "elbow", "forearm", "wrist", "flange")
+ROBOT_BODIES = (BASE_BODY,) + tuple(
+    b for leg in LEGS for b in (f"{leg}_hip", f"{leg}_thigh", f"{leg}_shank")
+) + ARM_BODIES
+# The paper's damage set B: "the shanks, the thighs, the base, and all the arm links".
+DAMAGE_BODIES = (BASE_BODY,) + THIGH_BODIES + SHANK_BODIES + ARM_BODIES
+FOOT_GEOMS = tuple(f"{leg}_foot" for leg in LEGS)
+GROUND_GEOM = "ground"
+
+# Arm folded back over the base: upper arm pointing aft, forearm folded forward above it. It is
+# both the arm's default for the recovery task and the held pose of the arm-tucked ablation.
+ARM_TUCKED = {"SH_ROT": 0.0, "SH_FLE": -1.55, "EL_FLE": 3.1, "FA_ROT": 0.0, "WR_FLE": 0.5, "WR_ROT": 0.0}
+DEFAULT_JOINT_POS = {
+    **{f"{leg}_HAA": 0.0 for leg in LEGS},
+    **{f"{leg}_HFE": (0.4 if leg.endswith("F") else -0.4) for leg in LEGS},
+    **{f"{leg}_KFE": (-0.8 if leg.endswith("F") else 0.8) for leg in LEGS},
+    **ARM_TUCKED,
+}
+STANDING_BASE_HEIGHT = 0.55
+
+LEG_TORQUE_LIMIT = 80.0
+LEG_VELOCITY_LIMIT = 7.5
+# Torque-speed envelope of the leg drive: tau_max = 120 (1 - |v| / 7.5), clipped to 80 Nm.
+LEG_ENVELOPE_STALL_TORQUE = 120.0
+ARM_TORQUE_LIMIT = 40.0
+ARM_VELOCITY_LIMIT = 4.0
+
+TORQUE_LIMITS = {j: (LEG_TORQUE_LIMIT if j in LEG_JOINTS else ARM_TORQUE_LIMIT) for j in JOINT_NAMES}
+VELOCITY_LIMITS = {j: (LEG_VELOCITY_LIMIT if j in LEG_JOINTS else ARM_VELOCITY_LIMIT) for j in JOINT_NAMES}
+
+# Joint impedance commonly used for these drives (Nm/rad, Nm s/rad).
+LEG_PD_GAINS = (80.0, 2.0)
+ARM_PD_GAINS = (60.0, 5.0)
+
+
+def default_joint_pos() -> list[float]:
+    """Default stance in JOINT_NAMES order."""
+    return [DEFAULT_JOINT_POS[j] for j in JOINT_NAMES]

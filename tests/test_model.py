@@ -1,0 +1,84 @@
+"""The ALMA model against the facts sheet, and its basic physical behaviour."""
+
+import mujoco
+import numpy as np
+import pytest
+import torch
+
+from legged_fall.actuators import IdealPD
+from legged_fall.sim.batched import BatchedSim
+from legged_fall.sim.model import ModelLoadError, compile_model
+from resources.robots import alma
+
+
+def test_mass_joints_and_actuators(model):
+    total = model.body_subtreemass[model.body("base").id]
+    assert 55.0 <= total <= 64.0
+    assert total == pytest.approx(61.294, abs=0.01)
+    names = tuple(model.joint(i).name for i in range(1, model.njnt))
+    assert names == alma.JOINT_NAMES
+    assert model.nu == 18 and model.nv == 24
+    assert model.opt.timestep == pytest.approx(0.005)
+    for i, j in enumerate(alma.JOINT_NAMES):
+        assert model.actuator(i).trnid[0] == model.joint(j).id
+        assert model.actuator_ctrlrange[i, 1] == pytest.approx(alma.TORQUE_LIMITS[j])
+
+
+def test_lf_foot_position_at_zero(model):
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    data.qpos[7:] = 0.0
+    mujoco.mj_kinematics(model, data)
+    foot = data.site("LF_foot").xpos - data.body("base").xpos  # lowest point of the foot sphere
+    np.testing.assert_allclose(foot, [0.448, 0.301, -0.623], atol=0.01)
+
+
+def test_damage_bodies_exist(model):
+    for name in alma.DAMAGE_BODIES + alma.ROBOT_BODIES:
+        assert model.body(name).id > 0
+    assert set(alma.DAMAGE_BODIES) >= {"base", "LF_thigh", "RH_shank", "flange"}
+
+
+def test_bad_model_file_raises_clear_error(tmp_path):
+    bad = tmp_path / "broken.xml"
+    bad.write_text("<mujoco><worldbody><body></mujoco>")
+    with pytest.raises(ModelLoadError, match="broken.xml"):
+        compile_model(bad)
+    with pytest.raises(ModelLoadError, match="could not load"):
+        compile_model(tmp_path / "missing.xml")
+
+
+def _stand_state(model, height=0.62):
+    qpos = model.qpos0.copy()
+    qpos[2] = height
+    qpos[7:] = alma.default_joint_pos()
+    return torch.from_numpy(qpos)[None]
+
+
+def test_default_stance_held_by_pd_stays_up(model):
+    sim = BatchedSim(1, nthread=1, model=model)
+    sim.reset(qpos=_stand_state(model))
+    pd = IdealPD(1, alma.JOINT_NAMES, sim.dt, "cpu", kp=80.0, kd=2.0, torque_limit=80.0, velocity_limit=7.5)
+    target = torch.tensor(alma.default_joint_pos(), dtype=torch.float64)[None]
+    heights = []
+    for _ in range(400):  # 2 s
+        sim.step(pd.compute(target, sim.state.joint_pos, sim.state.joint_vel))
+        heights.append(float(sim.state.base_pos[0, 2]))
+    assert min(heights[200:]) > 0.5 and max(heights[200:]) < 0.6
+    assert sim.unstable_count == 0
+
+
+def test_limp_robot_collapses_and_rests_on_the_floor(model):
+    sim = BatchedSim(1, nthread=1, model=model)
+    sim.reset(qpos=_stand_state(model))
+    zero = torch.zeros(1, 18)
+    sim.step(zero, nstep=600)  # 3 s
+    assert float(sim.state.base_pos[0, 2]) < 0.3  # collapsed
+    data = sim.get_data(0)
+    assert data.ncon > 0
+    deepest = min(c.dist for c in data.contact[: data.ncon])
+    assert deepest > -0.02
+    assert float(sim.state.joint_vel.abs().max()) < 0.2  # at rest
+    # the floor carries the robot's weight, through the contact sensors
+    weight = float(model.body_subtreemass[1] * 9.81)
+    assert float(sim.state.ground_force[0, :, 2].sum()) == pytest.approx(weight, rel=0.02)
