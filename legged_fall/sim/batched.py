@@ -84,9 +84,9 @@ class BatchedSim:
         """Live (N, ngeom, 3) per-environment geom friction."""
         return self.batch.expand("geom_friction")
 
-    def set_const(self) -> None:
+    def set_const(self, env_ids: torch.Tensor | None = None) -> None:
         """Recompute the constants derived from edited masses (subtree masses and the like)."""
-        self.batch.set_const()
+        self.batch.set_const(None if env_ids is None else np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64))
 
     def masses(self) -> torch.Tensor:
         """(N, B) mass of each of alma.ROBOT_BODIES per environment."""
@@ -169,6 +169,19 @@ class BatchedSim:
     def body_linear_acc(self) -> torch.Tensor:
         """(N, B, 3) COM acceleration with gravity removed (the sensors report proper acceleration)."""
         return self.state.body_acc + self._gravity
+
+    def lift_above_ground(self, env_ids: torch.Tensor, clearance: float = 0.01) -> None:
+        """Raise the base of env_ids so that no robot geom penetrates the ground (random initial poses)."""
+        ids = np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64)
+        if len(ids) == 0:
+            return
+        self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_ACC)
+        depth = -self._sensordata[ids, self.layout.ground_dist]
+        lift = np.where(depth > 0, depth + clearance, 0.0)
+        self._qpos[ids, 2] += lift
+        self.batch.forward(ids)
+        if self.device.type != "cpu":
+            self._copy_to_device()
 
     def state_arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """Copies of (qpos, qvel) of every environment, for a later reset()."""

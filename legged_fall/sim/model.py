@@ -19,7 +19,12 @@ class SensorLayout:
     body_acc: tuple[int, int]  # proper linear acceleration of each body's COM (includes -g)
     joint_force: tuple[int, int]  # internal force child <- parent at each joint, joint frame
     foot_force: tuple[int, int]  # ground contact force on each foot sphere
+    ground_dist: int  # signed distance of the deepest robot-ground contact (0 when none penetrates)
     dim: int
+
+# contact sensor reductions (mjtSensor contact intprm[1])
+_MINDIST, _NETFORCE = 1, 3
+
 
 class ModelLoadError(RuntimeError):
     """The robot or scene file could not be compiled into a MuJoCo model."""
@@ -27,7 +32,6 @@ class ModelLoadError(RuntimeError):
 def _contact_force_sensor(spec: mujoco.MjSpec, name: str, first: tuple, second: tuple) -> None:
     """Net contact force on `second` from `first`, world frame (MuJoCo: normal from first to second)."""
     data_force = 1 << int(mujoco.mjtConDataField.mjCONDATA_FORCE)
-    netforce = 3
     spec.add_sensor(
         name=name,
         type=mujoco.mjtSensor.mjSENS_CONTACT,
@@ -35,7 +39,7 @@ def _contact_force_sensor(spec: mujoco.MjSpec, name: str, first: tuple, second: 
         objname=first[1],
         reftype=second[0],
         refname=second[1],
-        intprm=[data_force, netforce, 1],
+        intprm=[data_force, _NETFORCE, 1],
     )
 
 def build_spec(scene_xml: Path | str = alma.SCENE_XML) -> mujoco.MjSpec:
@@ -60,6 +64,9 @@ def build_spec(scene_xml: Path | str = alma.SCENE_XML) -> mujoco.MjSpec:
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=j)
     for g in alma.FOOT_GEOMS:
         _contact_force_sensor(spec, f"foot_force/{g}", (geom, alma.GROUND_GEOM), (geom, g))
+    spec.add_sensor(name="ground_dist", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=geom, objname=alma.GROUND_GEOM,
+                    reftype=xbody, refname=alma.BASE_BODY,
+                    intprm=[1 << int(mujoco.mjtConDataField.mjCONDATA_DIST), _MINDIST, 1])
     return spec
 
 def sensor_layout() -> SensorLayout:
@@ -69,7 +76,7 @@ def sensor_layout() -> SensorLayout:
     for c in counts:
         starts.append(at)
         at += 3 * c
-    return SensorLayout(*zip(starts, counts), dim=at)
+    return SensorLayout(*zip(starts, counts), ground_dist=at, dim=at + 1)
 
 def compile_model(scene_xml: Path | str = alma.SCENE_XML) -> mujoco.MjModel:
     """The compiled scene with sensors, checked against the asset's joint order."""

@@ -39,7 +39,13 @@ DEFAULT_JOINT_POS = {
     **{f"{leg}_KFE": (-0.8 if leg.endswith("F") else 0.8) for leg in LEGS},
     **ARM_TUCKED,
 }
-STANDING_BASE_HEIGHT = 0.55
+# Lying on the belly with the legs folded under the base: the resting and self-righting target.
+REST_JOINT_POS = {
+    **DEFAULT_JOINT_POS,
+    **{f"{leg}_HFE": (1.4 if leg.endswith("F") else -1.4) for leg in LEGS},
+    **{f"{leg}_KFE": (-2.6 if leg.endswith("F") else 2.6) for leg in LEGS},
+}
+POSES = {"stand": DEFAULT_JOINT_POS, "rest": REST_JOINT_POS}
 
 LEG_TORQUE_LIMIT = 80.0
 LEG_VELOCITY_LIMIT = 7.5
@@ -58,4 +64,11 @@ ARM_PD_GAINS = (60.0, 5.0)
 
 def default_joint_pos() -> list[float]:
     """Default stance in JOINT_NAMES order."""
-    return [DEFAULT_JOINT_POS[j] for j in JOINT_NAMES]
+    return pose("stand")
+
+
+def pose(name: str) -> list[float]:
+    """A named joint configuration in JOINT_NAMES order."""
+    if name not in POSES:
+        raise KeyError(f"unknown pose '{name}'; ALMA's poses are {sorted(POSES)}")
+    return [POSES[name][j] for j in JOINT_NAMES]

@@ -1,0 +1,160 @@
+"""alma_recover: the paper's finite-horizon fall damage reduction and recovery task, and its PPO settings."""
+
+from __future__ import annotations
+
+import math
+
+from legged_fall.configs.base_config import BaseConfig
+from resources.robots import alma
+
+
+class AlmaRecoverCfg(BaseConfig):
+    """Environment config of the recovery task; other tasks subclass it and override fields."""
+
+    class env:
+        num_envs = 256  # 2 CPU cores: ~30 k physics steps/s keep 256 envs x 48 steps near 2 s per iteration
+        # Horizon of the finite MDP. The paper does not give it; 6 s = up to 1.5 s with the actuators off,
+        # ~2.5 s to stop the fall and stand up, and the 2 s window in which the task rewards count.
+        episode_length_s = 6.0
+        num_actions = alma.NUM_JOINTS
+
+    class sim:
+        dt = 0.005  # 200 Hz physics
+        decimation = 2  # 100 Hz policy
+        nthread = 0  # 0: every CPU core
+        max_joint_vel = 100.0  # rad/s; beyond it a simulation is flagged unstable and reset
+
+    class init_state:
+        """Random falls: the initial base and joint state and how long the actuators stay disabled."""
+
+        base_height_range = [0.35, 0.85]  # m
+        # roll and yaw uniform, pitch up to +-90 deg: falls forward, backward, sideways and upside-down
+        roll_range = [-math.pi, math.pi]
+        pitch_range = [-math.pi / 2, math.pi / 2]
+        yaw_range = [-math.pi, math.pi]
+        base_lin_vel_range = [-1.0, 1.0]  # m/s per axis
+        base_ang_vel_range = [-2.0, 2.0]  # rad/s per axis
+        joint_pos_noise = 0.6  # rad around the default stance, clipped to the joint limits
+        joint_vel_range = [-2.0, 2.0]  # rad/s
+        actuators_disabled_s = [0.04, 1.5]  # zero torque for this long at the episode's start (paper)
+
+    class control:
+        # q* = action_scale * a + q_default; large enough that random actions can roll a robot lying on its side
+        action_scale = 0.5
+        clip_actions = 10.0
+        actuated_joints = "all"  # "legs": the policy drives the legs, the arm is held at its tucked default
+
+    class actuators:
+        class legs:
+            model = "ideal_pd"
+            kp, kd = alma.LEG_PD_GAINS
+            torque_limit = alma.LEG_TORQUE_LIMIT
+            velocity_limit = alma.LEG_VELOCITY_LIMIT
+            stall_torque = alma.LEG_ENVELOPE_STALL_TORQUE
+
+        class arm:
+            model = "ideal_pd"
+            kp, kd = alma.ARM_PD_GAINS
+            torque_limit = alma.ARM_TORQUE_LIMIT
+            velocity_limit = alma.ARM_VELOCITY_LIMIT
+
+    class observations:
+        """Observation groups; the runner's obs_groups pick them per network."""
+
+        clip = 100.0
+
+        class noise:
+            """Gaussian actor-observation noise (std), in the units of each term."""
+
+            enabled = True
+            projected_gravity = 0.05
+            base_ang_vel = 0.2  # rad/s
+            joint_pos = 0.01  # rad
+            joint_vel = 1.5  # rad/s
+
+    class rewards:
+        """Every reward is multiplied by the policy step (0.01 s) as in legged_gym, so scales are per second.
+
+        Units of the damage terms, over the set B of shanks, thighs, base and arm links (the foot
+        spheres are not in B: standing on them is the goal):
+          body_collision     sum_b ||lambda_b||^2, lambda_b = contact impulse on b over the policy step (N s)
+          momentum_change    sum_b ||m_b a_b||, COM acceleration averaged over the policy step (N)
+          body_yank          sum_b ||F_b[t] - F_b[t-1]||^2, F_b = net-force impulse m_b a_b dt over the step (N s)
+        Squared terms use impulses so that an impact of a few kN weighs like the task terms, not 1e4 more.
+        """
+
+        task_window_s = 2.0  # task rewards only in the last 2 s
+        target_pose = "stand"  # joint configuration of the stand_joint_position term (resources/robots/alma)
+        target_base_height = 0.5  # m; the base-height reward is maximal at or above it
+        sigma_base_height = 0.01  # m^2
+        sigma_joint_pos = 0.25  # rad^2, on the mean squared joint error
+
+        class scales:
+            stand_joint_position = 350.0
+            base_height = 600.0
+            base_orientation = 120.0
+            body_collision = -0.2
+            momentum_change = -5e-3
+            body_yank = -5e-2
+            action_rate = -3e-3
+            joint_velocity = -5e-4
+            torques = -4e-7
+            joint_acceleration = -1e-8
+
+    class domain_rand:
+        added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
+        friction_range = [0.5, 1.25]  # ground friction of every robot geom, per episode
+
+    class success:
+        """The paper's success criterion at the horizon."""
+
+        min_base_height = 0.5  # m
+        max_joint_speed = 0.01  # rad/s
+        max_base_tilt = None  # rad from upright, checked when set (the resting tasks)
+
+
+class AlmaRecoverTrainCfg(BaseConfig):
+    """PPO settings (rsl-rl-lib 5.x) of the recovery task."""
+
+    seed = 1
+
+    class runner:
+        experiment_name = "alma_recover"
+        run_name = ""
+        max_iterations = 300
+        num_steps_per_env = 48  # as the paper: 4096 envs x 48 steps per iteration on a GPU
+        save_interval = 50
+        logger = "tensorboard"
+        # Asymmetric actor-critic, the paper's configuration 2: the actor sees the noisy state only; the
+        # critic sees the noiseless state, the privileged state and the MDP state (time left, ...).
+        obs_groups = {"actor": ["policy"], "critic": ["state", "privileged", "mdp"]}
+
+    class algorithm:
+        class_name = "rsl_rl_ext.ppo:ValueErrorPPO"
+        value_loss_coef = 1.0
+        use_clipped_value_loss = True
+        clip_param = 0.2
+        entropy_coef = 0.005
+        num_learning_epochs = 5
+        num_mini_batches = 4
+        learning_rate = 1e-3
+        schedule = "adaptive"
+        # The paper does not give gamma; 0.995 (a 2 s half-life at 100 Hz) lets the value of standing at the
+        # end reach back to the fall.
+        gamma = 0.995
+        lam = 0.95
+        desired_kl = 0.01
+        max_grad_norm = 1.0
+
+    class actor:
+        class_name = "MLPModel"
+        hidden_dims = [256, 128, 64]
+        activation = "elu"
+        obs_normalization = True
+        distribution_cfg = {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"}
+
+    class critic:
+        class_name = "MLPModel"
+        hidden_dims = [256, 128, 64]
+        activation = "elu"
+        obs_normalization = True

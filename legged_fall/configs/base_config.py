@@ -1,0 +1,128 @@
+"""Nested configuration classes in the legged_gym manner: a task subclasses and overrides any field."""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import inspect
+from typing import Any
+
+import yaml
+
+
+class BaseConfig:
+    """Instantiates its nested classes recursively, so that each config object owns its own fields."""
+
+    def __init__(self) -> None:
+        _instantiate_members(self)
+
+
+def _instantiate_members(obj: object) -> None:
+    for name in dir(obj):
+        if name.startswith("_"):
+            continue
+        value = getattr(obj, name)
+        if inspect.isclass(value):
+            member = value()
+            setattr(obj, name, member)
+            _instantiate_members(member)
+        elif isinstance(value, (list, dict)):
+            setattr(obj, name, copy.deepcopy(value))  # class-level mutables must not be shared
+
+
+def _fields(obj: object) -> dict[str, Any]:
+    return {k: getattr(obj, k) for k in dir(obj) if not k.startswith("_") and not callable(getattr(obj, k))}
+
+
+def _is_node(value: Any) -> bool:
+    return not isinstance(value, (int, float, str, bool, list, tuple, dict, type(None)))
+
+
+def to_dict(cfg: object) -> dict[str, Any]:
+    """Plain nested dict of a config object (for YAML, checkpoints and rsl_rl)."""
+    out = {}
+    for key, value in _fields(cfg).items():
+        plain = list(value) if isinstance(value, tuple) else value
+        out[key] = to_dict(value) if _is_node(value) else copy.deepcopy(plain)
+    return out
+
+
+def flat_keys(cfg: object, prefix: str = "") -> list[str]:
+    """Every dotted field path of a config, for override checks and error hints."""
+    keys = []
+    for key, value in _fields(cfg).items():
+        path = f"{prefix}{key}"
+        if _is_node(value):
+            keys.extend(flat_keys(value, path + "."))
+        else:
+            keys.append(path)
+            if isinstance(value, dict):
+                keys.extend(f"{path}.{k}" for k in value)
+    return keys
+
+
+class ConfigKeyError(KeyError):
+    """An override or a loaded config names a field that does not exist."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+def set_field(cfg: object, path: str, value: Any, root: str = "") -> None:
+    """Set the dotted field path of cfg to value; an unknown path raises with the closest valid names."""
+    node: Any = cfg
+    parts = path.split(".")
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        exists = part in node if isinstance(node, dict) else (not part.startswith("_") and hasattr(node, part))
+        if not exists:
+            valid = [f"{root}{k}" for k in flat_keys(cfg)]
+            close = difflib.get_close_matches(f"{root}{path}", valid, n=5, cutoff=0.5)
+            if close:
+                hint = f" Did you mean: {', '.join(close)}?"
+            else:
+                hint = f" Valid keys start with: {root}{_first_level(cfg)}"
+            raise ConfigKeyError(f"unknown config key '{root}{path}'.{hint}")
+        if last:
+            if isinstance(node, dict):
+                node[part] = value
+            else:
+                if _is_node(getattr(node, part)):
+                    raise ConfigKeyError(f"'{root}{path}' is a config section, not a field; set one of its fields")
+                setattr(node, part, value)
+        else:
+            node = node[part] if isinstance(node, dict) else getattr(node, part)
+
+
+def _first_level(cfg: object) -> str:
+    return "{" + ", ".join(sorted(_fields(cfg))) + "}"
+
+
+def update_from_dict(cfg: object, values: dict[str, Any], root: str = "") -> None:
+    """Write a nested dict (as saved by to_dict) back into a config object."""
+    for key, value in values.items():
+        current = getattr(cfg, key, None)
+        if isinstance(value, dict) and current is not None and _is_node(current):
+            update_from_dict(current, value, f"{root}{key}.")
+        else:
+            set_field(cfg, key, value, root)
+
+
+def apply_overrides(cfgs: dict[str, object], overrides: list[str]) -> None:
+    """Apply 'env.rewards.scales.base_height=300'-style overrides; values are parsed as YAML."""
+    for item in overrides:
+        if "=" not in item:
+            raise ValueError(f"override '{item}' must look like section.field=value, e.g. env.env.num_envs=64")
+        path, raw = item.split("=", 1)
+        root, _, rest = path.strip().partition(".")
+        if root not in cfgs or not rest:
+            raise ConfigKeyError(
+                f"override '{item}' must start with one of {sorted(cfgs)} followed by a field, e.g. "
+                f"env.rewards.scales.base_height=300"
+            )
+        set_field(cfgs[root], rest, yaml.safe_load(raw), root=f"{root}.")
+
+
+def save_yaml(cfg: object, path: str) -> None:
+    with open(path, "w") as f:
+        yaml.safe_dump(to_dict(cfg), f, sort_keys=False)

@@ -1,0 +1,205 @@
+"""The finite-horizon fall-and-recover MDP over the batched MuJoCo simulator, as an rsl_rl VecEnv."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from legged_fall.actuators import JointActuators, make_actuator
+from legged_fall.configs.alma_recover import AlmaRecoverCfg
+from legged_fall.configs.base_config import to_dict
+from legged_fall.envs.observations import compute_observations
+from legged_fall.envs.randomization import DomainRandomization
+from legged_fall.envs.resets import sample_fall_states
+from legged_fall.envs.rewards import RecoveryRewards
+from legged_fall.sim.batched import BatchedSim
+from legged_fall.utils.math import projected_gravity
+from resources.robots import alma
+
+
+class FallRecoveryEnv(VecEnv):
+    """Random falls with the actuators off for a while, then the policy drives the robot to the horizon.
+
+    The horizon is a true terminal (done without time_outs: never bootstrapped); only an environment
+    reset because its simulation went unstable is reported as a time-out.
+    """
+
+    def __init__(self, cfg: AlmaRecoverCfg, device: str = "cpu", seed: int = 0) -> None:
+        self.cfg = cfg
+        self.device = torch.device(device)
+        self.num_envs = cfg.env.num_envs
+        self.dt = cfg.sim.dt * cfg.sim.decimation
+        self.max_episode_length = int(round(cfg.env.episode_length_s / self.dt))
+        self.generator = torch.Generator(device=self.device).manual_seed(seed)
+        self.sim = BatchedSim(self.num_envs, cfg.sim.nthread, self.device, max_joint_vel=cfg.sim.max_joint_vel)
+        if abs(self.sim.dt - cfg.sim.dt) > 1e-9:
+            raise ValueError(f"sim.dt={cfg.sim.dt} but the MuJoCo scene steps at {self.sim.dt} s; edit scene.xml")
+        self.num_joints = alma.NUM_JOINTS
+        self.default_joint_pos = torch.tensor(alma.default_joint_pos(), device=self.device)
+        self.target_joint_pos = torch.tensor(alma.pose(cfg.rewards.target_pose), device=self.device)
+        self.joint_limits = torch.tensor(self.sim.model.jnt_range[1:], dtype=torch.float, device=self.device)
+        unlimited = torch.tensor(self.sim.model.jnt_limited[1:] == 0, device=self.device)
+        self.joint_limits[unlimited] = torch.tensor([-torch.pi, torch.pi], device=self.device)
+        # the policy drives all 18 joints, or only the legs with the arm held at its default (tucked) pose
+        self.actuated = torch.arange(self.num_joints, device=self.device)
+        if cfg.control.actuated_joints == "legs":
+            self.actuated = self.actuated[: len(alma.LEG_JOINTS)]
+        elif cfg.control.actuated_joints != "all":
+            raise ValueError(f"control.actuated_joints must be 'all' or 'legs', not {cfg.control.actuated_joints!r}")
+        self.num_actions = len(self.actuated)
+        self.actuators = self._make_actuators()
+        self.randomization = DomainRandomization(cfg.domain_rand, self.sim, self.generator_cpu())
+        self.rewards = RecoveryRewards(self)
+        self.damage_ids = torch.tensor([alma.ROBOT_BODIES.index(b) for b in alma.DAMAGE_BODIES], device=self.device)
+        self.shank_slots = torch.tensor([alma.DAMAGE_BODIES.index(b) for b in alma.SHANK_BODIES], device=self.device)
+        self._init_buffers()
+        self.reset()
+
+    def generator_cpu(self) -> torch.Generator:
+        """The CPU-side generator for model-parameter randomisation (MuJoCo's arrays live on the CPU)."""
+        seed = int(torch.randint(0, 2**31 - 1, (1,), generator=self.generator, device=self.device))
+        return torch.Generator().manual_seed(seed)
+
+    def _make_actuators(self) -> JointActuators:
+        n_legs = len(alma.LEG_JOINTS)
+        groups = [
+            (slice(0, n_legs), make_actuator(self.cfg.actuators.legs, alma.LEG_JOINTS, self.num_envs, self.sim.dt,
+                                             self.device)),
+            (slice(n_legs, self.num_joints), make_actuator(self.cfg.actuators.arm, alma.ARM_JOINTS, self.num_envs,
+                                                           self.sim.dt, self.device)),
+        ]
+        return JointActuators(groups, self.num_joints)
+
+    def _init_buffers(self) -> None:
+        n, dev, nb = self.num_envs, self.device, len(alma.DAMAGE_BODIES)
+        self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
+        self.disabled_steps = torch.zeros(n, dtype=torch.long, device=dev)
+        self.actions = torch.zeros(n, self.num_actions, device=dev)
+        self.last_actions = torch.zeros_like(self.actions)
+        self.torques = torch.zeros(n, self.num_joints, device=dev)
+        self.contact_impulse = torch.zeros(n, nb, 3, device=dev)
+        self.net_force = torch.zeros(n, nb, 3, device=dev)
+        self.net_impulse = torch.zeros(n, nb, 3, device=dev)
+        self.last_net_impulse = torch.zeros_like(self.net_impulse)
+        self.damage_contact_force = torch.zeros(n, nb, 3, device=dev)
+        self.masses = self.sim.masses().float()[:, self.damage_ids.cpu()].to(dev)
+        self.unstable_resets = 0
+        self._refresh_state()
+
+    # -- state derived from the simulator ----------------------------------------------------------
+    def _refresh_state(self) -> None:
+        s = self.sim.state
+        self.base_quat = s.base_quat.float()
+        self.base_height = s.base_pos[:, 2].float()
+        self.projected_gravity = projected_gravity(self.base_quat)
+        self.base_ang_vel = s.base_ang_vel.float()
+        self.joint_pos = s.joint_pos.float()
+        self.joint_vel = s.joint_vel.float()
+        self.joint_acc = s.joint_acc.float()
+
+    def _damage_contact_force(self) -> torch.Tensor:
+        """(N, |B|, 3) contact force on the bodies of B, without the foot spheres on the shanks."""
+        force = self.sim.state.contact_force.float()[:, self.damage_ids]
+        force[:, self.shank_slots] -= self.sim.state.foot_force.float()
+        return force
+
+    @property
+    def actuators_enabled(self) -> torch.Tensor:
+        """(N,) whether the drives act in the coming policy step."""
+        return self.episode_length_buf >= self.disabled_steps
+
+    @property
+    def actuators_enabled_last_step(self) -> torch.Tensor:
+        """(N,) whether the drives acted in the policy step just taken."""
+        return self.episode_length_buf - 1 >= self.disabled_steps
+
+    # -- VecEnv --------------------------------------------------------------------------------------
+    def get_observations(self) -> TensorDict:
+        return self.obs
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        clip = self.cfg.control.clip_actions
+        self.actions = torch.clamp(actions.to(self.device), -clip, clip)
+        target = self.default_joint_pos.repeat(self.num_envs, 1)
+        target[:, self.actuated] += self.cfg.control.action_scale * self.actions
+        enabled = self.actuators_enabled.float().unsqueeze(-1)
+        self.contact_impulse.zero_()
+        self.net_force.zero_()
+        unstable = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        sim_dt, decimation = self.sim.dt, self.cfg.sim.decimation
+        for _ in range(decimation):
+            torque = self.actuators.compute(target, self.joint_pos, self.joint_vel) * enabled
+            unstable |= self.sim.step(torque)
+            self.torques = torque
+            self._refresh_state()
+            self.damage_contact_force = self._damage_contact_force()
+            self.contact_impulse += self.damage_contact_force * sim_dt
+            acc = self.sim.body_linear_acc().float()[:, self.damage_ids]
+            self.net_force += self.masses.unsqueeze(-1) * acc / decimation
+        self.net_impulse = self.net_force * self.dt
+        self.episode_length_buf += 1
+
+        reward = self.rewards.compute()
+        self.last_actions = self.actions.clone()
+        self.last_net_impulse = self.net_impulse.clone()
+        horizon = self.episode_length_buf >= self.max_episode_length
+        done = horizon | unstable
+        extras = {"time_outs": unstable.float(), "log": {}}
+        done_ids = done.nonzero(as_tuple=False).flatten()
+        if len(done_ids) > 0:
+            extras["log"] = self._episode_log(done_ids, horizon, unstable)
+            self.reset_idx(done_ids)
+        self.obs = compute_observations(self)
+        return self.obs, reward, done.float(), extras
+
+    def success(self) -> torch.Tensor:
+        """(N,) the paper's criterion: base above min height and every joint slower than max speed."""
+        c = self.cfg.success
+        ok = (self.base_height > c.min_base_height) & (self.joint_vel.abs().max(dim=-1).values < c.max_joint_speed)
+        if c.max_base_tilt is not None:
+            ok &= -self.projected_gravity[:, 2] > math.cos(c.max_base_tilt)
+        return ok
+
+    def _episode_log(self, done_ids: torch.Tensor, horizon: torch.Tensor, unstable: torch.Tensor) -> dict:
+        """Per-term reward sums of the finished episodes, success rate and final height at the horizon."""
+        log = {f"Episode_Reward/{k}": v.mean() for k, v in self.rewards.reset(done_ids).items()}
+        ended = horizon[done_ids] & ~unstable[done_ids]
+        if ended.any():
+            ids = done_ids[ended]
+            log["Episode/success_rate"] = self.success()[ids].float().mean()
+            log["Episode/final_base_height"] = self.base_height[ids].mean()
+        n_unstable = int(unstable.sum())
+        self.unstable_resets += n_unstable
+        log["Episode/unstable_resets_total"] = torch.tensor(float(self.unstable_resets))
+        return log
+
+    def reset(self) -> TensorDict:
+        """Reset every environment to a fresh fall."""
+        self.reset_idx(torch.arange(self.num_envs, device=self.device))
+        self.obs = compute_observations(self)
+        return self.obs
+
+    def reset_idx(self, env_ids: torch.Tensor) -> None:
+        """Start new episodes in env_ids: randomise the model, draw a fall, clear the per-env state."""
+        self.randomization.apply(env_ids)
+        self.masses[env_ids] = self.sim.masses().float()[env_ids.cpu()][:, self.damage_ids.cpu()].to(self.device)
+        falls = sample_fall_states(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
+                                   self.dt, self.generator)
+        self.sim.reset(env_ids, qpos=falls.qpos, qvel=falls.qvel)
+        self.sim.lift_above_ground(env_ids)
+        self.disabled_steps[env_ids] = falls.disabled_steps
+        self.episode_length_buf[env_ids] = 0
+        self.actions[env_ids] = 0.0
+        self.last_actions[env_ids] = 0.0
+        self.torques[env_ids] = 0.0
+        self.net_impulse[env_ids] = 0.0
+        self.last_net_impulse[env_ids] = 0.0
+        self.actuators.reset(env_ids)
+        self._refresh_state()
+        self.damage_contact_force = self._damage_contact_force()
+
+    def config_dict(self) -> dict:
+        return to_dict(self.cfg)

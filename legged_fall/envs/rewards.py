@@ -1,0 +1,94 @@
+"""The paper's reward terms as _reward_<name> methods; a term is active when its config scale is non-zero."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import torch
+
+from legged_fall.configs.base_config import to_dict
+
+if TYPE_CHECKING:
+    from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
+
+# Time-variant task terms: they count only in the last task_window_s of the episode.
+TASK_TERMS = ("stand_joint_position", "base_height", "base_orientation")
+
+
+class RecoveryRewards:
+    """Sums the active terms, each scaled by its weight times the policy step, and keeps per-term episode sums."""
+
+    def __init__(self, env: FallRecoveryEnv) -> None:
+        self.env = env
+        self.cfg = env.cfg.rewards
+        scales = to_dict(self.cfg.scales)
+        missing = [name for name in scales if not hasattr(self, f"_reward_{name}")]
+        if missing:
+            known = sorted(m[len("_reward_"):] for m in dir(self) if m.startswith("_reward_"))
+            raise ValueError(f"reward scale(s) {missing} have no _reward_<name> term; known terms: {known}")
+        self.scales = {name: scale * env.dt for name, scale in scales.items() if scale != 0}
+        self.terms = {name: getattr(self, f"_reward_{name}") for name in self.scales}
+        self.task_window_steps = int(round(self.cfg.task_window_s / env.dt))
+        self.episode_sums = {name: torch.zeros(env.num_envs, device=env.device) for name in self.scales}
+
+    def in_task_window(self) -> torch.Tensor:
+        """(N,) whether the step just taken lies in the last task_window_s of the episode."""
+        return self.env.episode_length_buf > self.env.max_episode_length - self.task_window_steps
+
+    def compute(self) -> torch.Tensor:
+        """(N,) reward of the step just taken; zero while the actuators are disabled."""
+        enabled = self.env.actuators_enabled_last_step.float()
+        window = self.in_task_window().float()
+        total = torch.zeros(self.env.num_envs, device=self.env.device)
+        for name, term in self.terms.items():
+            value = term() * self.scales[name] * enabled
+            if name in TASK_TERMS:
+                value = value * window
+            self.episode_sums[name] += value
+            total += value
+        return total
+
+    def reset(self, env_ids: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Per-term episode sums of env_ids (for logging), then zero them."""
+        sums = {}
+        for name, values in self.episode_sums.items():
+            sums[name] = values[env_ids].clone()
+            values[env_ids] = 0.0
+        return sums
+
+    # -- time-variant task terms ---------------------------------------------------------------
+    def _reward_stand_joint_position(self) -> torch.Tensor:
+        env = self.env
+        err = torch.sum((env.target_joint_pos - env.joint_pos) ** 2, dim=-1)
+        return torch.exp(-err / (self.cfg.sigma_joint_pos * env.num_joints))
+
+    def _reward_base_height(self) -> torch.Tensor:
+        shortfall = torch.clamp(self.cfg.target_base_height - self.env.base_height, min=0.0)
+        return torch.exp(-(shortfall**2) / self.cfg.sigma_base_height)
+
+    def _reward_base_orientation(self) -> torch.Tensor:
+        return -self.env.projected_gravity[:, 2]  # -g_b . e_z: +1 upright, -1 upside-down
+
+    # -- time-invariant damage terms over the set B ----------------------------------------------
+    def _reward_body_collision(self) -> torch.Tensor:
+        return torch.sum(self.env.contact_impulse.square().sum(-1), dim=-1)
+
+    def _reward_momentum_change(self) -> torch.Tensor:
+        return torch.sum(self.env.net_force.norm(dim=-1), dim=-1)
+
+    def _reward_body_yank(self) -> torch.Tensor:
+        env = self.env
+        return torch.sum((env.net_impulse - env.last_net_impulse).square().sum(-1), dim=-1)
+
+    # -- smoothness terms ----------------------------------------------------------------------
+    def _reward_action_rate(self) -> torch.Tensor:
+        return torch.sum((self.env.actions - self.env.last_actions) ** 2, dim=-1)
+
+    def _reward_joint_velocity(self) -> torch.Tensor:
+        return torch.sum(self.env.joint_vel**2, dim=-1)
+
+    def _reward_torques(self) -> torch.Tensor:
+        return torch.sum(self.env.torques**2, dim=-1)
+
+    def _reward_joint_acceleration(self) -> torch.Tensor:
+        return torch.sum(self.env.joint_acc**2, dim=-1)

@@ -1,0 +1,53 @@
+"""The one task registry: task name -> (env class, env config class, train config class)."""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+
+from legged_fall.configs.base_config import BaseConfig, apply_overrides
+
+
+@dataclass(frozen=True)
+class Task:
+    env_class: type
+    env_cfg_class: type[BaseConfig]
+    train_cfg_class: type[BaseConfig]
+
+
+class UnknownTaskError(KeyError):
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+_TASKS: dict[str, Task] = {}
+
+
+def register(name: str, env_class: type, env_cfg_class: type[BaseConfig], train_cfg_class: type[BaseConfig]) -> None:
+    if name in _TASKS:
+        raise ValueError(f"task '{name}' is already registered")
+    _TASKS[name] = Task(env_class, env_cfg_class, train_cfg_class)
+
+
+def task_names() -> list[str]:
+    return sorted(_TASKS)
+
+
+def get_task(name: str) -> Task:
+    if name not in _TASKS:
+        close = difflib.get_close_matches(name, _TASKS, n=3)
+        hint = f" Did you mean {', '.join(close)}?" if close else ""
+        raise UnknownTaskError(f"unknown task '{name}'.{hint} Registered tasks: {', '.join(task_names())}")
+    return _TASKS[name]
+
+
+def make_cfgs(name: str, overrides: list[str] | None = None) -> tuple[BaseConfig, BaseConfig]:
+    """Fresh env and train configs of a task with the command-line overrides applied."""
+    task = get_task(name)
+    env_cfg, train_cfg = task.env_cfg_class(), task.train_cfg_class()
+    apply_overrides({"env": env_cfg, "train": train_cfg}, overrides or [])
+    return env_cfg, train_cfg
+
+
+def make_env(name: str, env_cfg: BaseConfig, device: str = "cpu", seed: int = 0):
+    return get_task(name).env_class(env_cfg, device=device, seed=seed)

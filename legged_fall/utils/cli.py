@@ -1,0 +1,29 @@
+"""Command-line flags shared by train.py, play.py and evaluate.py."""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+
+def configure_threads(nthread: int | None = None) -> None:
+    """Give the cores to MuJoCo: idle torch/OpenMP threads spin otherwise (see benchmarks/train_throughput.py)."""
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    import torch
+
+    torch.set_num_threads(nthread or 1)
+
+
+def base_parser(description: str) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--task", default="alma_recover", help="registered task name")
+    parser.add_argument("--num_envs", type=int, default=None, help="number of parallel environments")
+    parser.add_argument("--seed", type=int, default=None)
+    parser.add_argument("--device", default="cpu", help="torch device: cpu or cuda[:i]")
+    parser.add_argument("--experiment_name", default=None)
+    parser.add_argument("--load_run", default="-1", help="run folder name under logs/<experiment>, -1: latest")
+    parser.add_argument("--checkpoint", type=int, default=-1, help="model_<iteration>.pt, -1: latest")
+    parser.add_argument("--headless", action="store_true", help="no viewer (training never opens one)")
+    parser.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
+                        help="set any config field, e.g. env.rewards.scales.base_height=300 (repeatable)")
+    return parser

@@ -1,0 +1,1 @@
+"""Robot assets and shipped model files."""

@@ -1,0 +1,1 @@
+"""Robot descriptions, one package per robot (MJCF beside its asset module)."""
