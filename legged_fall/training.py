@@ -55,8 +55,9 @@ def seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-def train(args: argparse.Namespace, logs_root: Path = LOGS_DIR) -> Path:
+def train(args: argparse.Namespace) -> Path:
     """Train the task; return the run folder (checkpoints, TensorBoard events, env.yaml, train.yaml)."""
+    logs_root = Path(args.logs_dir) if args.logs_dir else LOGS_DIR
     env_cfg, train_cfg = resolve_cfgs(args)
     experiment = train_cfg.runner.experiment_name
     resume_from = None

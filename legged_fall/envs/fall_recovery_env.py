@@ -85,6 +85,7 @@ class FallRecoveryEnv(VecEnv):
         self.net_impulse = torch.zeros(n, nb, 3, device=dev)
         self.last_net_impulse = torch.zeros_like(self.net_impulse)
         self.damage_contact_force = torch.zeros(n, nb, 3, device=dev)
+        self.last_base_impulse = torch.zeros(n, device=dev)
         self.masses = self.sim.masses().float()[:, self.damage_ids.cpu()].to(dev)
         self.unstable_resets = 0
         self._refresh_state()
@@ -140,6 +141,7 @@ class FallRecoveryEnv(VecEnv):
             acc = self.sim.body_linear_acc().float()[:, self.damage_ids]
             self.net_force += self.masses.unsqueeze(-1) * acc / decimation
         self.net_impulse = self.net_force * self.dt
+        self.last_base_impulse = self.contact_impulse[:, 0].norm(dim=-1)  # B[0] is the base
         self.episode_length_buf += 1
 
         reward = self.rewards.compute()
@@ -151,6 +153,12 @@ class FallRecoveryEnv(VecEnv):
         done_ids = done.nonzero(as_tuple=False).flatten()
         if len(done_ids) > 0:
             extras["log"] = self._episode_log(done_ids, horizon, unstable)
+            extras["episode_end"] = {
+                "env_ids": done_ids,
+                "horizon": horizon[done_ids],
+                "success": self.success()[done_ids],
+                "final_base_height": self.base_height[done_ids].clone(),
+            }
             self.reset_idx(done_ids)
         self.obs = compute_observations(self)
         return self.obs, reward, done.float(), extras

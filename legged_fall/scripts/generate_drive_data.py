@@ -33,7 +33,10 @@ class Excitation:
     """Ranges of the random excitation, links and sensor noise."""
 
     target_amplitude: tuple[float, float] = (0.02, 0.6)  # rad, log-uniform
-    target_offset: float = 0.5  # rad, uniform +-
+    # every drive's target wanders slowly (0.05-0.5 Hz) by up to this much (rad) under the excitation
+    base_amplitude: float = 0.5
+    # excitations fade in and out over this time (s) at segment edges, so a new segment is no huge step
+    fade: float = 0.1
     frequency: tuple[float, float] = (1.0, 25.0)  # Hz, sines (log-uniform) and chirp sweep
     # peak target speed of sines and chirps (rad/s): a leg cannot follow 0.6 rad at 25 Hz (94 rad/s), so
     # the amplitude falls as 1/f above a corner, like the excitation of a real leg
@@ -64,9 +67,9 @@ def _log_uniform(low: float, high: float, shape: tuple[int, ...], gen: torch.Gen
     return torch.exp(_uniform(math.log(low), math.log(high), shape, gen))
 
 
-def _slow_wave(shape: tuple[int, int], tau: torch.Tensor, freq: tuple[float, float], gen: torch.Generator,
+def _slow_wave(shape: tuple[int, ...], tau: torch.Tensor, freq: tuple[float, float], gen: torch.Generator,
                num_waves: int = 3) -> torch.Tensor:
-    """(segments, drives, S) sum of random sines, unit overall amplitude scale."""
+    """(*shape, len(tau)) mean of random sines of frequencies (Hz) in freq."""
     f = _log_uniform(*freq, (*shape, num_waves, 1), gen)
     phase = _uniform(0.0, 2 * math.pi, (*shape, num_waves, 1), gen)
     return torch.sin(2 * math.pi * f * tau + phase).sum(-2) / num_waves
@@ -78,7 +81,6 @@ def make_targets(num_seg: int, num_drives: int, seg_len: int, rate: float, ex: E
     shape = (num_seg, num_drives)
     tau = torch.arange(seg_len, dtype=torch.float64) / rate
     amplitude = _log_uniform(*ex.target_amplitude, shape, gen).unsqueeze(-1)
-    offset = _uniform(-ex.target_offset, ex.target_offset, shape, gen).unsqueeze(-1)
     f = _log_uniform(*ex.frequency, shape, gen).unsqueeze(-1)
     sine = torch.sin(2 * math.pi * f * tau + _uniform(0, 2 * math.pi, shape, gen).unsqueeze(-1))
     sine = sine * torch.clamp(ex.target_speed / (2 * math.pi * f * amplitude), max=1.0)
@@ -101,7 +103,12 @@ def make_targets(num_seg: int, num_drives: int, seg_len: int, rate: float, ex: E
     weights = torch.tensor(ex.kind_weights, dtype=torch.float64)
     kind = torch.multinomial(weights, num_seg * num_drives, replacement=True, generator=gen).reshape(shape)
     chosen = torch.gather(kinds, 0, kind[None, :, :, None].expand(1, *shape, seg_len))[0]
-    return (offset + amplitude * chosen).permute(0, 2, 1).reshape(num_seg * seg_len, num_drives)
+    fade = torch.clamp(torch.minimum(tau, duration - tau) / ex.fade, max=1.0)
+    window = 0.5 - 0.5 * torch.cos(math.pi * fade)
+    excitation = (window * amplitude * chosen).permute(0, 2, 1).reshape(num_seg * seg_len, num_drives)
+    episode_t = torch.arange(num_seg * seg_len, dtype=torch.float64) / rate
+    base = ex.base_amplitude * _slow_wave((num_drives,), episode_t, (0.05, 0.5), gen)
+    return base.T + excitation
 
 
 def make_loads(num_seg: int, num_drives: int, seg_len: int, rate: float, inertia: torch.Tensor, ex: Excitation,

@@ -187,8 +187,8 @@ class BatchedSim:
         """Copies of (qpos, qvel) of every environment, for a later reset()."""
         return self._qpos.copy(), self._qvel.copy()
 
-    def get_data(self, env: int) -> mujoco.MjData:
-        """One environment as an MjData with derived quantities computed, for rendering."""
-        data = self.batch.get_data(env)
-        mujoco.mj_forward(self.batch.get_model(env), data)
+    def get_data(self, env: int, data: mujoco.MjData | None = None) -> mujoco.MjData:
+        """One environment as an MjData (written into data when given) with derived quantities computed."""
+        data = self.batch.get_data(env, data)
+        mujoco.mj_forward(self.model, data)
         return data

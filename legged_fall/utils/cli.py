@@ -23,6 +23,7 @@ def base_parser(description: str) -> argparse.ArgumentParser:
     parser.add_argument("--experiment_name", default=None)
     parser.add_argument("--load_run", default="-1", help="run folder name under logs/<experiment>, -1: latest")
     parser.add_argument("--checkpoint", type=int, default=-1, help="model_<iteration>.pt, -1: latest")
+    parser.add_argument("--logs_dir", default=None, help="root of the run folders (default: <repo>/logs)")
     parser.add_argument("--headless", action="store_true", help="no viewer (training never opens one)")
     parser.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
                         help="set any config field, e.g. env.rewards.scales.base_height=300 (repeatable)")

@@ -10,8 +10,13 @@ from rsl_rl_ext.checkpoint import CheckpointError
 
 
 def new_run_dir(logs_root: Path, experiment: str, run_name: str) -> Path:
+    """A fresh folder name; two runs started in the same second get a numbered suffix."""
     stamp = datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    return logs_root / experiment / (f"{stamp}_{run_name}" if run_name else stamp)
+    base = logs_root / experiment / (f"{stamp}_{run_name}" if run_name else stamp)
+    run, n = base, 1
+    while run.exists():
+        run, n = base.with_name(f"{base.name}-{n}"), n + 1
+    return run
 
 
 def find_run(logs_root: Path, experiment: str, load_run: str | int = -1) -> Path:

@@ -1,0 +1,120 @@
+"""What play.py does: rebuild a trained task from its checkpoint, replay it, export the policy, render video."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+
+import legged_fall.tasks  # noqa: F401  (registers the tasks)
+from legged_fall import LOGS_DIR
+from legged_fall.configs.base_config import BaseConfig, apply_overrides, update_from_dict
+from legged_fall.registry import get_task, make_env
+from legged_fall.utils.runs import find_checkpoint, find_run
+from rsl_rl_ext.checkpoint import read_checkpoint
+from rsl_rl_ext.runner import FallRunner
+
+
+@dataclass
+class LoadedPolicy:
+    """A trained policy with the env of its task, rebuilt from the checkpoint's stored configs."""
+
+    env: object
+    runner: FallRunner
+    policy: torch.nn.Module
+    checkpoint: Path
+    run_dir: Path
+
+
+def checkpoint_path(task: str, load_run: str, checkpoint: int, experiment: str | None = None,
+                    logs_root: str | Path | None = None) -> Path:
+    """The checkpoint named by --load_run/--checkpoint in the task's experiment folder."""
+    logs_root = Path(logs_root) if logs_root else LOGS_DIR
+    experiment = experiment or get_task(task).train_cfg_class().runner.experiment_name
+    return find_checkpoint(find_run(logs_root, experiment, load_run), checkpoint)
+
+
+def env_cfg_from_checkpoint(task: str, infos: dict, overrides: list[str] | None = None) -> BaseConfig:
+    """The task's env config as it was trained, with play-time overrides (env.* keys) on top."""
+    env_cfg = get_task(task).env_cfg_class()
+    update_from_dict(env_cfg, infos["env_cfg"], root="env.")
+    apply_overrides({"env": env_cfg}, overrides or [])
+    return env_cfg
+
+
+def load_policy(task: str, path: Path, num_envs: int | None = None, device: str = "cpu",
+                overrides: list[str] | None = None, noise: bool = False, seed: int = 0) -> LoadedPolicy:
+    """Load the checkpoint at path into a fresh env of its task (noise off unless asked)."""
+    infos = read_checkpoint(path, expected_task=task)["infos"]
+    env_cfg = env_cfg_from_checkpoint(task, infos, overrides)
+    if num_envs is not None:
+        env_cfg.env.num_envs = num_envs
+    env_cfg.observations.noise.enabled = noise
+    env = make_env(task, env_cfg, device=device, seed=seed)
+    runner = FallRunner(env, infos["train_cfg"], None, device, task, infos["env_cfg"])
+    runner.load(str(path), map_location=device)
+    return LoadedPolicy(env, runner, runner.get_inference_policy(device), path, path.parent)
+
+
+@dataclass
+class EpisodeOutcome:
+    """What play prints per episode."""
+
+    env_id: int
+    success: bool
+    final_base_height: float
+    peak_base_impulse: float  # N s, largest base contact impulse over one policy step
+
+
+@dataclass
+class Rollout:
+    outcomes: list[EpisodeOutcome] = field(default_factory=list)
+    frames: list[np.ndarray] = field(default_factory=list)
+
+
+def rollout(loaded: LoadedPolicy, renderer=None) -> Rollout:
+    """One full episode in every env from a fresh reset; frames of env 0 when a renderer is given."""
+    env, policy = loaded.env, loaded.policy
+    obs = env.reset()
+    peak = torch.zeros(env.num_envs, device=env.device)
+    result = Rollout()
+    with torch.inference_mode():
+        for _ in range(env.max_episode_length):
+            obs, _, _, extras = env.step(policy(obs))
+            peak = torch.maximum(peak, env.last_base_impulse)
+            end = extras.get("episode_end")
+            if end is not None:
+                for i, env_id in enumerate(end["env_ids"].tolist()):
+                    result.outcomes.append(EpisodeOutcome(env_id, bool(end["success"][i]),
+                                                          float(end["final_base_height"][i]), float(peak[env_id])))
+                peak[end["env_ids"]] = 0.0
+            if renderer is not None:
+                result.frames.append(renderer.render(env))
+    return result
+
+
+def export_policy(loaded: LoadedPolicy) -> dict[str, Path]:
+    """TorchScript and ONNX copies of the policy in <run>/exported/; checked to give the loaded policy's actions."""
+    out = loaded.run_dir / "exported"
+    loaded.runner.export_policy_to_jit(str(out), "policy.pt")
+    loaded.runner.export_policy_to_onnx(str(out), "policy.onnx")
+    paths = {"torchscript": out / "policy.pt", "onnx": out / "policy.onnx"}
+    obs = loaded.env.get_observations()
+    groups = loaded.runner.cfg["obs_groups"]["actor"]
+    flat = torch.cat([obs[g] for g in groups], dim=-1).cpu()
+    scripted = torch.jit.load(str(paths["torchscript"]))
+    with torch.inference_mode():
+        expected = loaded.policy(obs).cpu()
+        jit_err = float((scripted(flat) - expected).abs().max())
+    import onnxruntime
+
+    session = onnxruntime.InferenceSession(str(paths["onnx"]), providers=["CPUExecutionProvider"])
+    # rsl_rl exports the ONNX graph for a batch of one observation
+    onnx_out = np.concatenate([session.run(None, {"obs": row[None].numpy()})[0] for row in flat])
+    onnx_err = float(np.abs(onnx_out - expected.numpy()).max())
+    if jit_err > 1e-5 or onnx_err > 1e-4:
+        raise RuntimeError(f"exported policy differs from the loaded one (TorchScript {jit_err:.2e}, "
+                           f"ONNX {onnx_err:.2e}); the export is not usable")
+    return paths

@@ -1,0 +1,178 @@
+"""The alma_recover MDP: observation groups, reward terms, disabled actuators, the horizon, instability."""
+
+import math
+
+import pytest
+import torch
+
+from legged_fall.configs.alma_recover import AlmaRecoverCfg
+from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
+from legged_fall.envs.observations import compute_observations
+from resources.robots import alma
+
+
+def make_env(num_envs=4, **changes):
+    cfg = AlmaRecoverCfg()
+    cfg.env.num_envs = num_envs
+    cfg.sim.nthread = 1
+    for path, value in changes.items():
+        node = cfg
+        *parents, leaf = path.split("__")
+        for p in parents:
+            node = getattr(node, p)
+        setattr(node, leaf, value)
+    return FallRecoveryEnv(cfg, seed=0)
+
+
+def place(env, qpos_base_z=0.6, quat=(1.0, 0.0, 0.0, 0.0), joint_pos=None):
+    """Put every env into one hand-built still state."""
+    n = env.num_envs
+    qpos = torch.zeros(n, 7 + 18, dtype=torch.float64)
+    qpos[:, 2] = qpos_base_z
+    qpos[:, 3:7] = torch.tensor(quat, dtype=torch.float64)
+    qpos[:, 7:] = torch.as_tensor(alma.default_joint_pos() if joint_pos is None else joint_pos, dtype=torch.float64)
+    env.sim.reset(qpos=qpos, qvel=torch.zeros(n, 24, dtype=torch.float64))
+    env._refresh_state()
+    env.damage_contact_force = env._damage_contact_force()
+
+
+def test_observation_groups_shapes_and_contents():
+    env = make_env(num_envs=3, observations__noise__enabled=False)
+    obs = env.get_observations()
+    assert {k: tuple(v.shape) for k, v in obs.items()} == {
+        "policy": (3, 60), "state": (3, 60), "privileged": (3, 24), "mdp": (3, 3), "episode_progress": (3, 1)}
+    # rolled 90 deg about x: gravity points along -y of the base... (0, -1, 0)
+    place(env, quat=(math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0))
+    env.episode_length_buf[:] = 0
+    env.disabled_steps[:] = 10
+    obs = compute_observations(env)
+    torch.testing.assert_close(obs["state"][:, 0:3], torch.tensor([[0.0, -1.0, 0.0]] * 3), atol=1e-6, rtol=0)
+    assert torch.allclose(obs["state"][:, 6:24], torch.zeros(3, 18), atol=1e-6)  # at the default stance
+    assert torch.equal(obs["policy"], obs["state"])  # noise off
+    assert torch.allclose(obs["privileged"][:, -1], torch.full((3,), 0.6))  # base height
+    torch.testing.assert_close(obs["mdp"][0], torch.tensor([1.0, 0.0, 0.1]))  # time left, disabled, 0.1 s left
+
+
+def test_actor_noise_is_gaussian_with_configured_std():
+    env = make_env(num_envs=256)
+    obs = compute_observations(env)
+    diff = obs["policy"] - obs["state"]
+    assert diff[:, 3:6].std().item() == pytest.approx(0.2, rel=0.1)  # base angular velocity noise
+    assert diff[:, 6:24].std().item() == pytest.approx(0.01, rel=0.1)
+    assert torch.equal(diff[:, 42:60], torch.zeros(256, 18))  # no noise on the last action
+
+
+def _task_terms(env):
+    from legged_fall.envs.rewards import TASK_TERMS
+
+    return {k: float(env.rewards.episode_sums[k][0]) for k in TASK_TERMS}
+
+
+def test_upright_stance_in_the_last_two_seconds_gives_the_task_maximum():
+    env = make_env(num_envs=2)
+    place(env)
+    env.disabled_steps[:] = 0
+    env.episode_length_buf[:] = env.max_episode_length - 10  # inside the 2 s window
+    for sums in env.rewards.episode_sums.values():
+        sums.zero_()
+    env.rewards.compute()
+    terms = _task_terms(env)
+    scales = AlmaRecoverCfg.rewards.scales
+    assert terms["stand_joint_position"] == pytest.approx(scales.stand_joint_position * env.dt, rel=1e-5)
+    assert terms["base_height"] == pytest.approx(scales.base_height * env.dt, rel=1e-5)
+    assert terms["base_orientation"] == pytest.approx(scales.base_orientation * env.dt, rel=1e-5)
+    # lower, tilted and off the stance earns less of each
+    joints = torch.tensor(alma.default_joint_pos()) + 0.3
+    place(env, qpos_base_z=0.3, quat=(math.cos(0.3), math.sin(0.3), 0.0, 0.0), joint_pos=joints)
+    for sums in env.rewards.episode_sums.values():
+        sums.zero_()
+    env.rewards.compute()
+    worse = _task_terms(env)
+    assert all(worse[k] < terms[k] * 0.95 for k in terms)
+
+
+def test_same_state_before_the_window_gives_no_task_reward():
+    env = make_env(num_envs=2)
+    place(env)
+    env.disabled_steps[:] = 0
+    env.episode_length_buf[:] = env.max_episode_length - env.rewards.task_window_steps  # just before the window
+    for sums in env.rewards.episode_sums.values():
+        sums.zero_()
+    env.rewards.compute()
+    assert all(v == 0.0 for v in _task_terms(env).values())
+
+
+def test_all_rewards_are_zero_while_actuators_are_disabled():
+    env = make_env(num_envs=2, init_state__actuators_disabled_s=[1.0, 1.0])
+    _, reward, _, _ = env.step(torch.ones(2, 18) * 3.0)
+    assert torch.equal(reward, torch.zeros(2))
+
+
+def test_disabled_actuators_apply_zero_torque_then_the_policy_drives():
+    env = make_env(num_envs=2, init_state__actuators_disabled_s=[0.1, 0.1])  # 10 policy steps
+    actions = torch.ones(2, 18)
+    for _ in range(10):
+        env.step(actions)
+        assert torch.equal(env.torques, torch.zeros(2, 18))
+        assert float(env.sim._ctrl.__abs__().max()) == 0.0
+    env.step(actions)
+    assert float(env.torques.abs().max()) > 1.0
+
+
+def test_horizon_is_a_terminal_not_a_time_out():
+    env = make_env(num_envs=3, env__episode_length_s=0.1)
+    for step in range(1, 11):
+        _, _, done, extras = env.step(torch.zeros(3, 18))
+        assert torch.equal(extras["time_outs"], torch.zeros(3))
+        if step < 10:
+            assert not done.any()
+    assert done.all()
+    assert "Episode/success_rate" in extras["log"]
+    assert int(env.episode_length_buf.max()) == 0  # reset for the next episode
+
+
+def test_unstable_env_is_reset_counted_and_bootstrapped():
+    env = make_env(num_envs=3)
+    env.sim._qvel[1, 10] = float("nan")
+    _, _, done, extras = env.step(torch.zeros(3, 18))
+    assert done.tolist() == [0.0, 1.0, 0.0]
+    assert extras["time_outs"].tolist() == [0.0, 1.0, 0.0]
+    assert env.unstable_resets == 1
+    assert float(extras["log"]["Episode/unstable_resets_total"]) == 1.0
+    assert torch.isfinite(env.joint_vel).all()
+
+
+def test_success_criterion():
+    env = make_env(num_envs=2)
+    place(env, qpos_base_z=0.55)
+    assert env.success().all()
+    place(env, qpos_base_z=0.45)
+    assert not env.success().any()
+    place(env, qpos_base_z=0.55)
+    env.joint_vel[0, 3] = 0.02
+    assert env.success().tolist() == [False, True]
+
+
+def test_standing_on_the_feet_is_no_body_collision():
+    env = make_env(num_envs=1, init_state__actuators_disabled_s=[0.0, 0.0], domain_rand__added_base_mass_range=None,
+                   domain_rand__friction_range=None)  # at friction 0.5 the sagging PD stance splays
+    place(env, qpos_base_z=0.56)
+    env.episode_length_buf[:] = 0
+    for _ in range(200):  # the joint PD holds the default stance
+        env.step(torch.zeros(1, 18))
+    weight = float(env.sim.masses().sum()) * 9.81
+    assert float(env.sim.state.foot_force[0, :, 2].sum()) == pytest.approx(weight, rel=0.05)
+    legs = [alma.DAMAGE_BODIES.index(b) for b in alma.THIGH_BODIES + alma.SHANK_BODIES]
+    assert float(env.contact_impulse[:, legs].abs().max()) < 1e-6  # the shanks' foot spheres are not in B
+    # what remains is the tucked arm resting on the base (a self-contact of a few N)
+    assert float(env.rewards.episode_sums["body_collision"][0]) > -0.5  # lying on the belly: about -40
+
+
+def test_a_limp_fall_onto_the_base_is_a_body_collision():
+    env = make_env(num_envs=1, init_state__actuators_disabled_s=[1.0, 1.0])
+    place(env, qpos_base_z=0.7)
+    peak = 0.0
+    for _ in range(80):
+        env.step(torch.zeros(1, 18))
+        peak = max(peak, float(env.last_base_impulse[0]))
+    assert peak > 1.0  # N s in one policy step: the base hits the ground
