@@ -77,10 +77,10 @@ class Rollout:
 def rollout(loaded: LoadedPolicy, renderer=None) -> Rollout:
     """One full episode in every env from a fresh reset; frames of env 0 when a renderer is given."""
     env, policy = loaded.env, loaded.policy
-    obs = env.reset()
-    peak = torch.zeros(env.num_envs, device=env.device)
     result = Rollout()
     with torch.inference_mode():
+        obs = env.reset()
+        peak = torch.zeros(env.num_envs, device=env.device)
         for _ in range(env.max_episode_length):
             obs, _, _, extras = env.step(policy(obs))
             peak = torch.maximum(peak, env.last_base_impulse)

@@ -24,6 +24,13 @@ class Actuator(ABC):
     def reset(self, env_ids: torch.Tensor) -> None:
         """Clear the per-environment state (histories, delays) and resample per-episode parameters."""
 
+    def set_gains(self, kp: float, kd: float) -> None:
+        """Replace the joint PD gains (the freeze and damp baselines); a model without explicit gains refuses."""
+        raise NotImplementedError(
+            f"the '{type(self).__name__}' actuator model has no joint PD gains to set; run the freeze and damp "
+            f"baselines with a model that has them (ideal_pd, sea), e.g. --override env.actuators.legs.model=sea"
+        )
+
 
 def torque_speed_limits(
     qd: torch.Tensor, peak: float, max_vel: float, stall: float | None = None

@@ -20,6 +20,10 @@ class IdealPD(Actuator):
         self.velocity_limit = velocity_limit
         self.stall_torque = stall_torque
 
+    def set_gains(self, kp: float, kd: float) -> None:
+        self.kp.fill_(float(kp))
+        self.kd.fill_(float(kd))
+
     def pd_torque(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
         return self.kp * (q_target - q) - self.kd * qd
 

@@ -37,6 +37,7 @@ class AlmaRecoverCfg(BaseConfig):
         joint_pos_noise = 0.6  # rad around the default stance, clipped to the joint limits
         joint_vel_range = [-2.0, 2.0]  # rad/s
         actuators_disabled_s = [0.04, 1.5]  # zero torque for this long at the episode's start (paper)
+        max_self_penetration = 0.005  # m; joint draws that put links deeper into each other are redrawn
 
     class control:
         # q* = action_scale * a + q_default; large enough that random actions can roll a robot lying on its side
@@ -104,6 +105,21 @@ class AlmaRecoverCfg(BaseConfig):
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
         friction_range = [0.5, 1.25]  # ground friction of every robot geom, per episode
+
+    class baselines:
+        """The emergency controllers deployed on the robot, compared with the policy by evaluate.py.
+
+        freeze holds the joint positions captured when the actuators come back, with the drives' deployed
+        joint impedance; damp sets zero stiffness and pure joint damping. Gains in Nm/rad and Nm s/rad.
+        """
+
+        class freeze:
+            leg_kp, leg_kd = alma.LEG_PD_GAINS
+            arm_kp, arm_kd = alma.ARM_PD_GAINS
+
+        class damp:
+            leg_kd = 5.0
+            arm_kd = 5.0
 
     class success:
         """The paper's success criterion at the horizon."""

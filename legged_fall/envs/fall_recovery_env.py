@@ -10,7 +10,6 @@ from tensordict import TensorDict
 
 from legged_fall.actuators import JointActuators, make_actuator
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
-from legged_fall.configs.base_config import to_dict
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
 from legged_fall.envs.resets import sample_fall_states
@@ -86,6 +85,7 @@ class FallRecoveryEnv(VecEnv):
         self.last_net_impulse = torch.zeros_like(self.net_impulse)
         self.damage_contact_force = torch.zeros(n, nb, 3, device=dev)
         self.last_base_impulse = torch.zeros(n, device=dev)
+        self.peak_joint_force = torch.zeros(n, self.num_joints, device=dev)  # N, largest over the policy step
         self.masses = self.sim.masses().float()[:, self.damage_ids.cpu()].to(dev)
         self.unstable_resets = 0
         self._refresh_state()
@@ -129,6 +129,7 @@ class FallRecoveryEnv(VecEnv):
         enabled = self.actuators_enabled.float().unsqueeze(-1)
         self.contact_impulse.zero_()
         self.net_force.zero_()
+        self.peak_joint_force.zero_()
         unstable = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
         sim_dt, decimation = self.sim.dt, self.cfg.sim.decimation
         for _ in range(decimation):
@@ -140,6 +141,8 @@ class FallRecoveryEnv(VecEnv):
             self.contact_impulse += self.damage_contact_force * sim_dt
             acc = self.sim.body_linear_acc().float()[:, self.damage_ids]
             self.net_force += self.masses.unsqueeze(-1) * acc / decimation
+            joint_force = self.sim.state.joint_force.norm(dim=-1).float()
+            self.peak_joint_force = torch.maximum(self.peak_joint_force, joint_force)
         self.net_impulse = self.net_force * self.dt
         self.last_base_impulse = self.contact_impulse[:, 0].norm(dim=-1)  # B[0] is the base
         self.episode_length_buf += 1
@@ -194,9 +197,7 @@ class FallRecoveryEnv(VecEnv):
         """Start new episodes in env_ids: randomise the model, draw a fall, clear the per-env state."""
         self.randomization.apply(env_ids)
         self.masses[env_ids] = self.sim.masses().float()[env_ids.cpu()][:, self.damage_ids.cpu()].to(self.device)
-        falls = sample_fall_states(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
-                                   self.dt, self.generator)
-        self.sim.reset(env_ids, qpos=falls.qpos, qvel=falls.qvel)
+        falls = self._sample_falls(env_ids)
         self.sim.lift_above_ground(env_ids)
         self.disabled_steps[env_ids] = falls.disabled_steps
         self.episode_length_buf[env_ids] = 0
@@ -209,5 +210,31 @@ class FallRecoveryEnv(VecEnv):
         self._refresh_state()
         self.damage_contact_force = self._damage_contact_force()
 
-    def config_dict(self) -> dict:
-        return to_dict(self.cfg)
+    def _sample_falls(self, env_ids: torch.Tensor, tries: int = 5):
+        """Draw falls into env_ids; redraw those whose random joint angles put one link inside another.
+
+        Interpenetrating links would be pushed apart by an enormous contact impulse at the first step.
+        Envs still in self-contact after the last try start from the default joint angles, which are free.
+        """
+        falls = sample_fall_states(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
+                                   self.dt, self.generator)
+        pending = torch.arange(len(env_ids), device=self.device)
+        for attempt in range(tries + 1):
+            self.sim.reset(env_ids[pending], qpos=falls.qpos[pending], qvel=falls.qvel[pending])
+            bad = self.sim.self_penetration(env_ids[pending]) > self.cfg.init_state.max_self_penetration
+            pending = pending[bad]
+            if len(pending) == 0:
+                break
+            if attempt == tries - 1:
+                falls.qpos[pending, 7:] = self.default_joint_pos
+            else:
+                redraw = sample_fall_states(self.cfg.init_state, len(pending), self.default_joint_pos,
+                                            self.joint_limits, self.dt, self.generator)
+                falls.qpos[pending, 7:] = redraw.qpos[:, 7:]
+        return falls
+
+    def set_pd_gains(self, leg_kp: float, leg_kd: float, arm_kp: float, arm_kd: float) -> None:
+        """Replace the drives' joint PD gains (the freeze and damp baselines)."""
+        (_, legs), (_, arm) = self.actuators.groups
+        legs.set_gains(leg_kp, leg_kd)
+        arm.set_gains(arm_kp, arm_kd)

@@ -116,7 +116,7 @@ class BatchedSim:
         qvel = self.state.joint_vel
         bad = warned.to(self.device) | ~torch.isfinite(qvel).all(1) | (qvel.abs() > self.max_joint_vel).any(1)
         bad |= ~torch.isfinite(self.state.base_pos).all(1)
-        self.unstable = bad
+        self.unstable.copy_(bad)
         self.unstable_count += int(bad.sum())
 
     # -- reset ------------------------------------------------------------------------------------
@@ -169,6 +169,12 @@ class BatchedSim:
     def body_linear_acc(self) -> torch.Tensor:
         """(N, B, 3) COM acceleration with gravity removed (the sensors report proper acceleration)."""
         return self.state.body_acc + self._gravity
+
+    def self_penetration(self, env_ids: torch.Tensor) -> torch.Tensor:
+        """(n,) depth of the deepest contact between two robot bodies of env_ids at their current state (m)."""
+        ids = np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64)
+        self.batch.forward(ids, stage=mujoco.mjtStage.mjSTAGE_ACC)
+        return torch.from_numpy(-self._sensordata[ids, self.layout.self_dist]).clamp(min=0.0).to(self.device)
 
     def lift_above_ground(self, env_ids: torch.Tensor, clearance: float = 0.01) -> None:
         """Raise the base of env_ids so that no robot geom penetrates the ground (random initial poses)."""

@@ -20,6 +20,7 @@ class SensorLayout:
     joint_force: tuple[int, int]  # internal force child <- parent at each joint, joint frame
     foot_force: tuple[int, int]  # ground contact force on each foot sphere
     ground_dist: int  # signed distance of the deepest robot-ground contact (0 when none penetrates)
+    self_dist: int  # signed distance of the deepest contact between two robot bodies
     dim: int
 
 # contact sensor reductions (mjtSensor contact intprm[1])
@@ -67,6 +68,9 @@ def build_spec(scene_xml: Path | str = alma.SCENE_XML) -> mujoco.MjSpec:
     spec.add_sensor(name="ground_dist", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=geom, objname=alma.GROUND_GEOM,
                     reftype=xbody, refname=alma.BASE_BODY,
                     intprm=[1 << int(mujoco.mjtConDataField.mjCONDATA_DIST), _MINDIST, 1])
+    spec.add_sensor(name="self_dist", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=xbody, objname=alma.BASE_BODY,
+                    reftype=xbody, refname=alma.BASE_BODY,
+                    intprm=[1 << int(mujoco.mjtConDataField.mjCONDATA_DIST), _MINDIST, 1])
     return spec
 
 def sensor_layout() -> SensorLayout:
@@ -76,7 +80,7 @@ def sensor_layout() -> SensorLayout:
     for c in counts:
         starts.append(at)
         at += 3 * c
-    return SensorLayout(*zip(starts, counts), ground_dist=at, dim=at + 1)
+    return SensorLayout(*zip(starts, counts), ground_dist=at, self_dist=at + 1, dim=at + 2)
 
 def compile_model(scene_xml: Path | str = alma.SCENE_XML) -> mujoco.MjModel:
     """The compiled scene with sensors, checked against the asset's joint order."""

@@ -1,0 +1,1 @@
+"""The paper's fall-damage and recovery evaluation: controllers, per-step metrics, summaries and plots."""

@@ -1,0 +1,99 @@
+"""What evaluate.py does: build the controllers, run them on the same falls, write the results folder."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from tqdm import tqdm
+
+import legged_fall.tasks  # noqa: F401  (registers the tasks)
+from legged_fall import LOGS_DIR
+from legged_fall.configs.base_config import apply_overrides, to_dict
+from legged_fall.evaluation.controllers import (
+    Controller,
+    DampController,
+    FreezeController,
+    PolicyController,
+    ZeroActionController,
+)
+from legged_fall.evaluation.metrics import summarize
+from legged_fall.evaluation.plots import plot_all
+from legged_fall.evaluation.report import write_report
+from legged_fall.evaluation.run import evaluate_controller
+from legged_fall.playback import checkpoint_path, env_cfg_from_checkpoint, load_policy
+from legged_fall.registry import get_task, make_env
+from rsl_rl_ext.checkpoint import read_checkpoint
+
+CONTROLLERS = ("policy", "freeze", "damp", "zero_action")
+
+
+def evaluate(args: argparse.Namespace) -> Path:
+    names = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    unknown = [c for c in names if c not in CONTROLLERS]
+    if unknown or not names:
+        raise ValueError(f"unknown controller(s) {unknown}; choose from {', '.join(CONTROLLERS)}")
+    ckpt = None
+    if "policy" in names:
+        ckpt = checkpoint_path(args.task, args.load_run, args.checkpoint, args.experiment_name, args.logs_dir)
+        env_cfg = env_cfg_from_checkpoint(args.task, read_checkpoint(ckpt, args.task)["infos"], args.override)
+    else:
+        env_cfg = get_task(args.task).env_cfg_class()
+        apply_overrides({"env": env_cfg}, args.override)
+    env_cfg.env.num_envs = min(args.num_envs, args.episodes)
+    env_cfg.observations.noise.enabled = False
+    out = Path(args.out) if args.out else _default_out(args, ckpt)
+
+    def build(name: str) -> tuple[object, Controller]:
+        if name == "policy":
+            loaded = load_policy(args.task, ckpt, num_envs=env_cfg.env.num_envs, device=args.device,
+                                 overrides=_env_overrides(env_cfg))
+            return loaded.env, PolicyController(loaded.policy)
+        env = make_env(args.task, env_cfg, device=args.device)
+        b = env_cfg.baselines
+        if name == "freeze":
+            return env, FreezeController(b.freeze.leg_kp, b.freeze.leg_kd, b.freeze.arm_kp, b.freeze.arm_kd)
+        if name == "damp":
+            return env, DampController(b.damp.leg_kd, b.damp.arm_kd)
+        return env, ZeroActionController()
+
+    results, summaries = {}, {}
+    start = time.perf_counter()
+    policy_dt = env_cfg.sim.dt * env_cfg.sim.decimation
+    steps_per_controller = args.episodes * int(round(env_cfg.env.episode_length_s / policy_dt))
+    with tqdm(total=steps_per_controller * len(names), unit="env-step", unit_scale=True, desc="evaluate") as bar:
+        for name in names:
+            env, controller = build(name)
+            bar.set_postfix_str(name)
+            results[name] = evaluate_controller(env, controller, args.episodes, args.seed, bar)
+            summaries[name] = summarize(results[name])
+            dt = env.dt
+    elapsed = time.perf_counter() - start
+    out.mkdir(parents=True, exist_ok=True)
+    for name, batch in results.items():
+        batch.save(out / f"episodes_{name}.npz")
+    meta = {"task": args.task, "episodes": args.episodes, "seed": args.seed, "checkpoint": str(ckpt) if ckpt else None,
+            "seconds": round(elapsed, 1), "command": "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
+            "env_cfg": to_dict(env_cfg)}
+    json_path, md_path = write_report(summaries, meta, out)
+    plot_all(results, dt, out / "plots")
+    print(md_path.read_text())
+    print(f"{args.episodes} episodes x {len(names)} controllers in {elapsed:.0f} s; results in {out}")
+    return out
+
+
+def _env_overrides(env_cfg) -> list[str]:
+    """The evaluation's own env settings as overrides for the policy's rebuilt env."""
+    return [f"env.env.num_envs={env_cfg.env.num_envs}"]
+
+
+def _default_out(args: argparse.Namespace, ckpt: Path | None) -> Path:
+    stamp = datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+    if ckpt is not None:
+        return ckpt.parent / "evaluation" / f"{stamp}_{ckpt.stem}"
+    root = Path(args.logs_dir) if args.logs_dir else LOGS_DIR
+    return root / "evaluation" / f"{stamp}_{args.task}"

@@ -1,0 +1,36 @@
+"""Evaluate controllers on identical randomised falls: the same seeds, disabled periods and model parameters."""
+
+from __future__ import annotations
+
+import torch
+from tqdm import tqdm
+
+from legged_fall.evaluation.controllers import Controller
+from legged_fall.evaluation.metrics import EpisodeBatch, Recorder
+
+
+def reseed(env, seed: int) -> None:
+    """Make the next reset draw the falls and parameters of `seed`, whatever ran before."""
+    torch.manual_seed(seed)  # the actuator models draw their per-episode parameters from torch's global RNG
+    env.generator.manual_seed(seed)
+    env.randomization.generator.manual_seed(seed + 1)
+
+
+def evaluate_controller(env, controller: Controller, episodes: int, seed: int, progress: tqdm | None = None
+                        ) -> EpisodeBatch:
+    """Run `episodes` full episodes (in batches of env.num_envs) under controller."""
+    batches = []
+    for b in range((episodes + env.num_envs - 1) // env.num_envs):
+        with torch.inference_mode():
+            reseed(env, seed + 1000 * b)
+            obs = env.reset()
+            controller.start(env)
+            recorder = Recorder(env)
+            for _ in range(env.max_episode_length):
+                obs, _, _, extras = env.step(controller.act(env, obs))
+                recorder.record(extras)
+                if progress is not None:
+                    progress.update(env.num_envs)
+        batches.append(recorder.batch())
+    batch = EpisodeBatch.concatenate(batches)
+    return EpisodeBatch(**{k: v[:episodes] for k, v in vars(batch).items()})

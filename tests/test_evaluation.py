@@ -1,0 +1,127 @@
+"""Evaluation metrics on cases with known answers, the baselines' behaviour, and evaluate.py end to end."""
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+import torch
+
+from legged_fall.evaluation.controllers import DampController, FreezeController
+from legged_fall.evaluation.run import evaluate_controller
+from legged_fall.scripts import evaluate
+from legged_fall.sim.model import _contact_force_sensor, build_spec, sensor_layout
+from resources.robots import alma
+from tests.test_env import make_env
+
+
+def test_box_drop_impulse_equals_momentum_change_and_acc_peaks_at_landing():
+    spec = mujoco.MjSpec.from_string("""<mujoco><option timestep="0.005" integrator="implicitfast"/>
+      <worldbody><geom name="ground" type="plane" size="5 5 .1"/>
+      <body name="box" pos="0 0 1.0"><freejoint/><geom type="box" size=".2 .2 .1" mass="20"/></body>
+      </worldbody></mujoco>""")
+    _contact_force_sensor(spec, "f", (mujoco.mjtObj.mjOBJ_GEOM, "ground"), (mujoco.mjtObj.mjOBJ_BODY, "box"))
+    spec.add_sensor(name="a", type=mujoco.mjtSensor.mjSENS_FRAMELINACC, objtype=mujoco.mjtObj.mjOBJ_BODY, objname="box")
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    force, acc, vz = [], [], []
+    for _ in range(200):
+        mujoco.mj_step(m, d)
+        force.append(d.sensordata[2])
+        acc.append(np.linalg.norm(d.sensordata[3:6] + m.opt.gravity))
+        vz.append(d.qvel[2])
+    force, acc, vz = np.array(force), np.array(acc), np.array(vz)
+    touch = int(np.argmax(force > 0))
+    settle = touch + 20  # landed and at rest
+    impulse = force[touch:settle].sum() * m.opt.timestep
+    # contact impulse = momentum change + what gravity took over the contact interval
+    expected = 20.0 * (vz[settle - 1] - vz[touch - 1]) + 20.0 * 9.81 * (settle - touch) * m.opt.timestep
+    assert impulse == pytest.approx(expected, rel=0.03)
+    assert impulse > 20.0 * 4.0  # fell ~0.9 m: hit at ~4.2 m/s
+    assert touch - 1 <= int(np.argmax(acc)) <= touch + 3  # the acceleration peak is the landing
+
+
+def test_joint_internal_force_of_a_hanging_robot_equals_the_supported_weight():
+    spec = build_spec()
+    base = spec.body("base")
+    for joint in list(base.joints):
+        spec.delete(joint)  # the base is welded to the world, 2 m up: the legs and arm hang from it
+    base.pos = [0.0, 0.0, 2.0]
+    # welded to the world, the base would collide with its own hips (MuJoCo filters parent-child pairs
+    # only for moving parents); nothing here touches anything anyway
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    for joint in spec.joints:
+        joint.damping = [2.0, 0.0, 0.0]  # so that the limp limbs stop swinging
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    for _ in range(2000):  # limp legs swing down and come to rest
+        mujoco.mj_step(model, data)
+    lay = sensor_layout()
+    start = lay.joint_force[0]
+    force = torch.from_numpy(data.sensordata[start: start + 3 * 18].reshape(18, 3)).norm(dim=-1)
+    for leg in alma.LEGS:
+        i = alma.JOINT_NAMES.index(f"{leg}_HAA")
+        subtree = sum(model.body(f"{leg}_{p}").mass[0] for p in ("hip", "thigh", "shank"))
+        assert float(force[i]) == pytest.approx(subtree * 9.81, rel=0.01)
+        k = alma.JOINT_NAMES.index(f"{leg}_KFE")
+        assert float(force[k]) == pytest.approx(model.body(f"{leg}_shank").mass[0] * 9.81, rel=0.01)
+
+
+def test_freeze_holds_the_pose_captured_when_the_actuators_come_back():
+    env = make_env(num_envs=4, init_state__actuators_disabled_s=[0.2, 0.6])
+    ctrl = FreezeController(80.0, 2.0, 60.0, 5.0)
+    env.reset()
+    ctrl.start(env)
+    targets, captured = [], None
+    for _ in range(80):
+        actions = ctrl.act(env, env.get_observations())
+        if captured is None and env.actuators_enabled.all():
+            captured = env.joint_pos.clone()
+        env.step(actions)
+        targets.append(env.default_joint_pos + 0.5 * actions)
+    onset = env.disabled_steps
+    for e in range(4):
+        held = torch.stack([t[e] for t in targets[int(onset[e]):]])
+        assert torch.allclose(held, held[0].expand_as(held))  # one constant target after the onset
+        q_at_onset = targets[int(onset[e])][e]
+        assert not torch.allclose(q_at_onset, env.default_joint_pos, atol=0.05)  # the fall's pose, not the stance
+    legs = env.actuators.groups[0][1]
+    assert float(legs.kp[0, 0]) == 80.0 and float(legs.kd[0, 0]) == 2.0
+
+
+def test_damp_applies_no_stiffness():
+    env = make_env(num_envs=2, init_state__actuators_disabled_s=[0.04, 0.04], control__action_scale=0.5)
+    ctrl = DampController(5.0, 5.0)
+    env.reset()
+    ctrl.start(env)
+    for _ in range(20):
+        env.step(ctrl.act(env, env.get_observations()) + 3.0)  # even a large target offset must do nothing
+    qd_before = env.joint_vel.clone()
+    tau = env.actuators.compute(env.default_joint_pos.expand(2, -1) + 1.0, env.joint_pos, qd_before)
+    torch.testing.assert_close(tau, -5.0 * qd_before, rtol=1e-5, atol=1e-5)
+
+
+def test_controllers_see_the_same_falls():
+    env = make_env(num_envs=3, env__episode_length_s=0.2)
+    a = evaluate_controller(env, DampController(5.0, 5.0), 3, seed=7)
+    env2 = make_env(num_envs=3, env__episode_length_s=0.2)
+    b = evaluate_controller(env2, FreezeController(80.0, 2.0, 60.0, 5.0), 3, seed=7)
+    # identical until the actuators come back (at least 0.04 s)
+    np.testing.assert_allclose(a.base_height[:, :4], b.base_height[:, :4], atol=1e-6)
+    assert a.base_height.shape == (3, 20)
+
+
+def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
+    out = tmp_path / "results"
+    evaluate.main(["--controllers", "freeze,damp", "--episodes", "6", "--num_envs", "3", "--out", str(out),
+                   "--override", "env.env.episode_length_s=0.3", "--override", "env.sim.nthread=1"])
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(summary["controllers"]) == {"freeze", "damp"}
+    assert summary["controllers"]["damp"]["episodes"] == 6
+    assert len(summary["controllers"]["freeze"]["mean_abs_torque_Nm"]) == 18
+    for name in ("base_impulse_hist", "base_acc", "joint_force", "recovery_profile", "mean_torque"):
+        assert (out / "plots" / f"{name}.png").stat().st_size > 5000
+    assert np.load(out / "episodes_damp.npz")["base_height"].shape == (6, 30)
+    assert "| recovery success rate |" in (out / "summary.md").read_text()
+    with pytest.raises(ValueError, match="unknown controller"):
+        evaluate.main(["--controllers", "policy,stiff", "--out", str(tmp_path / "x")])
