@@ -68,7 +68,7 @@ def test_joint_internal_force_of_a_hanging_robot_equals_the_supported_weight():
 
 
 def test_freeze_holds_the_pose_captured_when_the_actuators_come_back():
-    env = make_env(num_envs=4, init_state__actuators_disabled_s=[0.2, 0.6])
+    env = make_env(num_envs=4, init_state__actuators_disabled_s=[0.2, 0.6], actuators__legs__model="sea")
     ctrl = FreezeController(80.0, 2.0, 60.0, 5.0)
     env.reset()
     ctrl.start(env)
@@ -86,11 +86,12 @@ def test_freeze_holds_the_pose_captured_when_the_actuators_come_back():
         q_at_onset = targets[int(onset[e])][e]
         assert not torch.allclose(q_at_onset, env.default_joint_pos, atol=0.05)  # the fall's pose, not the stance
     legs = env.actuators.groups[0][1]
-    assert float(legs.kp[0, 0]) == 80.0 and float(legs.kd[0, 0]) == 2.0
+    assert (legs.kp, legs.kd) == (80.0, 2.0)  # the SEA's outer loop runs at the freeze gains
 
 
 def test_damp_applies_no_stiffness():
-    env = make_env(num_envs=2, init_state__actuators_disabled_s=[0.04, 0.04], control__action_scale=0.5)
+    env = make_env(num_envs=2, init_state__actuators_disabled_s=[0.04, 0.04], actuators__legs__model="ideal_pd",
+                   actuators__arm__model="ideal_pd")
     ctrl = DampController(5.0, 5.0)
     env.reset()
     ctrl.start(env)
@@ -102,9 +103,9 @@ def test_damp_applies_no_stiffness():
 
 
 def test_controllers_see_the_same_falls():
-    env = make_env(num_envs=3, env__episode_length_s=0.2)
+    env = make_env(num_envs=3, env__episode_length_s=0.2, actuators__legs__model="sea")
     a = evaluate_controller(env, DampController(5.0, 5.0), 3, seed=7)
-    env2 = make_env(num_envs=3, env__episode_length_s=0.2)
+    env2 = make_env(num_envs=3, env__episode_length_s=0.2, actuators__legs__model="sea")
     b = evaluate_controller(env2, FreezeController(80.0, 2.0, 60.0, 5.0), 3, seed=7)
     # identical until the actuators come back (at least 0.04 s)
     np.testing.assert_allclose(a.base_height[:, :4], b.base_height[:, :4], atol=1e-6)

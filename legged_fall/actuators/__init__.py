@@ -4,11 +4,19 @@ from __future__ import annotations
 
 import torch
 
+from legged_fall.actuators.actuator_net import ActuatorNet
+from legged_fall.actuators.arm_drive import DelayedFrictionPD
 from legged_fall.actuators.base import Actuator, torque_speed_limits
 from legged_fall.actuators.ideal_pd import IdealPD
+from legged_fall.actuators.sea import SEADrive, SEAParams
 
 # config name -> class with from_config(cfg, joint_names, num_envs, dt, device)
-ACTUATOR_MODELS: dict[str, type[Actuator]] = {"ideal_pd": IdealPD}
+ACTUATOR_MODELS: dict[str, type[Actuator]] = {
+    "ideal_pd": IdealPD,
+    "delayed_friction_pd": DelayedFrictionPD,
+    "sea": SEADrive,
+    "actuator_net": ActuatorNet,
+}
 
 
 def make_actuator(cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device) -> Actuator:
@@ -39,4 +47,5 @@ class JointActuators:
             actuator.reset(env_ids)
 
 
-__all__ = ["ACTUATOR_MODELS", "Actuator", "IdealPD", "JointActuators", "make_actuator", "torque_speed_limits"]
+__all__ = ["ACTUATOR_MODELS", "Actuator", "ActuatorNet", "DelayedFrictionPD", "IdealPD", "JointActuators", "SEADrive",
+           "SEAParams", "make_actuator", "torque_speed_limits"]

@@ -46,18 +46,25 @@ class AlmaRecoverCfg(BaseConfig):
         actuated_joints = "all"  # "legs": the policy drives the legs, the arm is held at its tucked default
 
     class actuators:
+        """Drive models per joint group (legged_fall/actuators): "ideal_pd", "actuator_net", "sea",
+        "delayed_friction_pd". The paper: a learned actuator network for the series-elastic leg drives,
+        ideal arm drives with randomised friction and torque delay."""
+
         class legs:
-            model = "ideal_pd"
-            kp, kd = alma.LEG_PD_GAINS
+            model = "actuator_net"
+            network_path = "resources/actuator_nets/anydrive_sea_net.pt"  # see the README beside it
+            kp, kd = alma.LEG_PD_GAINS  # the gains the network was trained at; used by ideal_pd
             torque_limit = alma.LEG_TORQUE_LIMIT
             velocity_limit = alma.LEG_VELOCITY_LIMIT
             stall_torque = alma.LEG_ENVELOPE_STALL_TORQUE
 
         class arm:
-            model = "ideal_pd"
+            model = "delayed_friction_pd"
             kp, kd = alma.ARM_PD_GAINS
             torque_limit = alma.ARM_TORQUE_LIMIT
             velocity_limit = alma.ARM_VELOCITY_LIMIT
+            friction_range = [0.0, 0.5]  # Nm of Coulomb friction per joint, drawn per episode
+            delay_steps_range = [0, 3]  # physics steps (0-15 ms) of torque delay, drawn per episode
 
     class observations:
         """Observation groups; the runner's obs_groups pick them per network."""
@@ -111,7 +118,11 @@ class AlmaRecoverCfg(BaseConfig):
 
         freeze holds the joint positions captured when the actuators come back, with the drives' deployed
         joint impedance; damp sets zero stiffness and pure joint damping. Gains in Nm/rad and Nm s/rad.
+        The learned actuator network only knows the gains it was trained at, so the baselines run the leg
+        drives on the physics SEA model (which the network was trained from) with these outer-loop gains.
         """
+
+        leg_actuator_model = "sea"
 
         class freeze:
             leg_kp, leg_kd = alma.LEG_PD_GAINS

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import shlex
 import sys
 import time
@@ -53,8 +54,11 @@ def evaluate(args: argparse.Namespace) -> Path:
             loaded = load_policy(args.task, ckpt, num_envs=env_cfg.env.num_envs, device=args.device,
                                  overrides=_env_overrides(env_cfg))
             return loaded.env, PolicyController(loaded.policy)
-        env = make_env(args.task, env_cfg, device=args.device)
         b = env_cfg.baselines
+        baseline_cfg = copy.deepcopy(env_cfg)
+        if name in ("freeze", "damp"):
+            baseline_cfg.actuators.legs.model = b.leg_actuator_model
+        env = make_env(args.task, baseline_cfg, device=args.device)
         if name == "freeze":
             return env, FreezeController(b.freeze.leg_kp, b.freeze.leg_kd, b.freeze.arm_kp, b.freeze.arm_kd)
         if name == "damp":

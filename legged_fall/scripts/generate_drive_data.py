@@ -20,27 +20,27 @@ import numpy as np
 import torch
 
 from legged_fall.actuators.drive_log import NETWORK_SAMPLE_RATE, DriveLog, save_drive_log
+from legged_fall.actuators.drive_rig import Links, run_rig
 from legged_fall.actuators.sea import SEADrive, SEAParams
 
 SEGMENT_S = 2.0
 MAX_EPISODE_S = 10.0
 MIN_DRIVES = 8
-LINK_SUBSTEPS = 5
 
 
 @dataclass(frozen=True)
 class Excitation:
     """Ranges of the random excitation, links and sensor noise."""
 
-    target_amplitude: tuple[float, float] = (0.02, 0.6)  # rad, log-uniform
+    target_amplitude: tuple[float, float] = (0.02, 0.4)  # rad, log-uniform
     # every drive's target wanders slowly (0.05-0.5 Hz) by up to this much (rad) under the excitation
     base_amplitude: float = 0.5
     # excitations fade in and out over this time (s) at segment edges, so a new segment is no huge step
     fade: float = 0.1
     frequency: tuple[float, float] = (1.0, 25.0)  # Hz, sines (log-uniform) and chirp sweep
-    # peak target speed of sines and chirps (rad/s): a leg cannot follow 0.6 rad at 25 Hz (94 rad/s), so
+    # peak target speed of sines and chirps (rad/s): a leg cannot follow 0.4 rad at 25 Hz (63 rad/s), so
     # the amplitude falls as 1/f above a corner, like the excitation of a real leg
-    target_speed: float = 8.0
+    target_speed: float = 6.0
     step_hold: tuple[float, float] = (0.05, 0.5)  # s, mean hold time of the random steps
     # relative frequency of the segment kinds: sine, chirp, steps, smooth random, hold
     kind_weights: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0)
@@ -83,7 +83,7 @@ def make_targets(num_seg: int, num_drives: int, seg_len: int, rate: float, ex: E
     amplitude = _log_uniform(*ex.target_amplitude, shape, gen).unsqueeze(-1)
     f = _log_uniform(*ex.frequency, shape, gen).unsqueeze(-1)
     sine = torch.sin(2 * math.pi * f * tau + _uniform(0, 2 * math.pi, shape, gen).unsqueeze(-1))
-    sine = sine * torch.clamp(ex.target_speed / (2 * math.pi * f * amplitude), max=1.0)
+    sine = sine * torch.clamp(ex.target_speed / (2 * math.pi * f), max=amplitude)
     # log chirp from 1 to 25 Hz over the segment (or back down)
     k = ex.frequency[1] / ex.frequency[0]
     duration = seg_len / rate
@@ -91,21 +91,23 @@ def make_targets(num_seg: int, num_drives: int, seg_len: int, rate: float, ex: E
     sweep_t = torch.where(up, tau, duration - tau)
     chirp = torch.sin(2 * math.pi * ex.frequency[0] * duration / math.log(k) * (k ** (sweep_t / duration) - 1))
     chirp_f = ex.frequency[0] * k ** (sweep_t / duration)
-    chirp = chirp * torch.clamp(ex.target_speed / (2 * math.pi * chirp_f * amplitude), max=1.0)
+    chirp = chirp * torch.clamp(ex.target_speed / (2 * math.pi * chirp_f), max=amplitude)
     # steps: a new random level whenever a Bernoulli switch fires (mean hold time per segment)
     hold = _uniform(*ex.step_hold, shape, gen).unsqueeze(-1)
     switches = torch.rand((*shape, seg_len), generator=gen, dtype=torch.float64) < 1.0 / (hold * rate)
     levels = _uniform(-1.0, 1.0, (*shape, seg_len + 1), gen)
-    steps = torch.gather(levels, -1, torch.cumsum(switches, -1))
-    smooth = _slow_wave(shape, tau, (0.3, 5.0), gen)
+    steps = amplitude * torch.gather(levels, -1, torch.cumsum(switches, -1))
+    smooth = amplitude * _slow_wave(shape, tau, (0.3, 5.0), gen)
     hold_still = torch.zeros_like(sine)
-    kinds = torch.stack([sine, chirp, steps, smooth, hold_still])  # (5, seg, drives, S)
+    kinds = torch.stack([sine, chirp, steps, smooth, hold_still])  # (kinds, seg, drives, S)
+    if len(ex.kind_weights) != len(kinds):
+        raise ValueError(f"kind_weights needs {len(kinds)} weights (sine, chirp, steps, smooth, hold)")
     weights = torch.tensor(ex.kind_weights, dtype=torch.float64)
     kind = torch.multinomial(weights, num_seg * num_drives, replacement=True, generator=gen).reshape(shape)
     chosen = torch.gather(kinds, 0, kind[None, :, :, None].expand(1, *shape, seg_len))[0]
     fade = torch.clamp(torch.minimum(tau, duration - tau) / ex.fade, max=1.0)
     window = 0.5 - 0.5 * torch.cos(math.pi * fade)
-    excitation = (window * amplitude * chosen).permute(0, 2, 1).reshape(num_seg * seg_len, num_drives)
+    excitation = (window * chosen).permute(0, 2, 1).reshape(num_seg * seg_len, num_drives)
     episode_t = torch.arange(num_seg * seg_len, dtype=torch.float64) / rate
     base = ex.base_amplitude * _slow_wave((num_drives,), episode_t, (0.05, 0.5), gen)
     return base.T + excitation
@@ -142,36 +144,25 @@ def generate(samples: int, seed: int, params: SEAParams | None = None, ex: Excit
     gen = torch.Generator().manual_seed(seed)
 
     inertia = _log_uniform(*ex.link_inertia, (num_drives,), gen)
-    locked = torch.rand(num_drives, generator=gen, dtype=torch.float64) < ex.locked_fraction
-    gravity = _uniform(0.0, ex.gravity_torque, (num_drives,), gen)
-    gravity_phase = _uniform(-math.pi, math.pi, (num_drives,), gen)
-    damping = _uniform(0.0, ex.link_damping, (num_drives,), gen)
+    links = Links(
+        inertia=inertia,
+        gravity=_uniform(0.0, ex.gravity_torque, (num_drives,), gen),
+        gravity_phase=_uniform(-math.pi, math.pi, (num_drives,), gen),
+        damping=_uniform(0.0, ex.link_damping, (num_drives,), gen),
+        locked=torch.rand(num_drives, generator=gen, dtype=torch.float64) < ex.locked_fraction,
+    )
     targets = make_targets(num_seg, num_drives, seg_len, rate, ex, gen)[:num_samples]
     loads = make_loads(num_seg, num_drives, seg_len, rate, inertia, ex, gen)[:num_samples]
-
-    dt = 1.0 / rate
-    drive = SEADrive(1, tuple(f"sea_{i:03d}" for i in range(num_drives)), dt, "cpu", params)
-    q = torch.zeros(num_drives, dtype=torch.float64)
-    qd = torch.zeros_like(q)
-    logged = {c: torch.empty(num_samples, num_drives, dtype=torch.float64) for c in ("q", "qd", "tau")}
-    h = dt / LINK_SUBSTEPS
-    for k in range(num_samples):
-        logged["q"][k], logged["qd"][k] = q, qd
-        tau = drive.compute(targets[k][None], q[None], qd[None])[0]
-        # the drive's torque is held over the sample, as MuJoCo holds it over a physics step
-        for _ in range(LINK_SUBSTEPS):
-            accel = (tau - gravity * torch.sin(q + gravity_phase) - damping * qd + loads[k]) / inertia
-            qd = torch.where(locked, 0.0, qd + h * accel)
-            q = q + h * qd
-        logged["tau"][k] = tau
+    drive = SEADrive(1, tuple(f"sea_{i:03d}" for i in range(num_drives)), 1.0 / rate, "cpu", params)
+    q, qd, tau = run_rig(drive, links, targets, loads)
 
     def noisy(x: torch.Tensor, sigma: float) -> np.ndarray:
         return (x + sigma * torch.randn(x.shape, generator=gen, dtype=torch.float64)).numpy()
 
     return DriveLog(
         sample_rate=rate, time=np.arange(num_samples) / rate, joint_names=np.array(drive.joint_names),
-        q_target=targets.numpy(), q=noisy(logged["q"], ex.position_noise),
-        qd=noisy(logged["qd"], ex.velocity_noise), tau=noisy(logged["tau"], ex.torque_noise),
+        q_target=targets.numpy(), q=noisy(q, ex.position_noise), qd=noisy(qd, ex.velocity_noise),
+        tau=noisy(tau, ex.torque_noise),
     )
 
 

@@ -1,0 +1,67 @@
+"""Arm drive: ideal PD with per-episode random Coulomb joint friction and a random torque delay."""
+
+from __future__ import annotations
+
+import torch
+
+from legged_fall.actuators.ideal_pd import IdealPD
+
+# Below this joint speed (rad/s) a joint counts as stuck: friction then only eats into the drive torque
+STICK_SPEED = 0.01
+
+
+class DelayedFrictionPD(IdealPD):
+    """IdealPD whose torque arrives a random whole number of physics steps late and loses Coulomb friction.
+
+    Per episode (on reset) each env draws one delay in [delay_steps_range] (inclusive) and each of its
+    joints a friction torque in friction_range. The envelope bounds the total joint torque.
+    """
+
+    def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
+                 kp: float, kd: float, torque_limit: float, velocity_limit: float,
+                 stall_torque: float | None = None, friction_range: tuple[float, float] = (0.0, 0.0),
+                 delay_steps_range: tuple[int, int] = (0, 0)) -> None:
+        super().__init__(num_envs, joint_names, dt, device, kp, kd, torque_limit, velocity_limit, stall_torque)
+        if not 0 <= friction_range[0] <= friction_range[1]:
+            raise ValueError(f"friction_range {friction_range} must be (low, high) with 0 <= low <= high (Nm)")
+        if not 0 <= delay_steps_range[0] <= delay_steps_range[1]:
+            raise ValueError(f"delay_steps_range {delay_steps_range} must be (low, high) whole steps, 0 <= low <= high")
+        self.friction_range = (float(friction_range[0]), float(friction_range[1]))
+        self.delay_steps_range = (int(delay_steps_range[0]), int(delay_steps_range[1]))
+        self.friction = torch.zeros((num_envs, self.num_joints), device=self.device)
+        self.delay_steps = torch.zeros(num_envs, dtype=torch.long, device=self.device)
+        # ring buffer (depth, N, J) of commanded torques; _ptr is where the newest one is
+        self._depth = self.delay_steps_range[1] + 1
+        self._commands = torch.zeros((self._depth, num_envs, self.num_joints), device=self.device)
+        self._ptr = 0
+        self._env_rows = torch.arange(num_envs, device=self.device)
+        self.reset(self._env_rows)
+
+    @classmethod
+    def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device) -> DelayedFrictionPD:
+        """IdealPD's config plus optional friction_range (Nm) and delay_steps_range (physics steps)."""
+        return cls(num_envs, joint_names, dt, device, cfg.kp, cfg.kd, cfg.torque_limit, cfg.velocity_limit,
+                   getattr(cfg, "stall_torque", None), tuple(getattr(cfg, "friction_range", (0.0, 0.0))),
+                   tuple(getattr(cfg, "delay_steps_range", (0, 0))))
+
+    def reset(self, env_ids: torch.Tensor) -> None:
+        """Draw new friction and delay; until the delay has passed the env's drive gives no torque."""
+        n = len(env_ids)
+        low, high = self.friction_range
+        self.friction[env_ids] = low + (high - low) * torch.rand((n, self.num_joints), device=self.device)
+        low_steps, high_steps = self.delay_steps_range
+        self.delay_steps[env_ids] = torch.randint(low_steps, high_steps + 1, (n,), device=self.device)
+        self._commands[:, env_ids] = 0.0
+
+    def friction_torque(self, tau: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
+        """Coulomb friction against the motion, or against the drive torque while the joint is stuck."""
+        moving = qd.abs() > STICK_SPEED
+        # a stuck joint's friction cancels up to its magnitude of drive torque and never drives the joint
+        return torch.where(moving, self.friction * torch.sign(qd), torch.clamp(tau, -self.friction, self.friction))
+
+    def compute(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
+        self._ptr = (self._ptr + 1) % self._depth
+        self._commands[self._ptr] = self.pd_torque(q_target, q, qd)
+        delayed = self._commands[(self._ptr - self.delay_steps) % self._depth, self._env_rows]
+        delayed = delayed.to(q.dtype)
+        return self.clip(delayed - self.friction_torque(delayed, qd), qd)
