@@ -54,7 +54,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--num_envs", type=int, nargs="+", default=[256])
     parser.add_argument("--iterations", type=int, default=5)
-    parser.add_argument("--settings", nargs="+", default=["1:PASSIVE", "2:PASSIVE", "2:ACTIVE"],
+    parser.add_argument("--settings", nargs="+", default=["2:PASSIVE", "1:PASSIVE", "2:ACTIVE"],
                         help="torch_threads:OMP_WAIT_POLICY pairs to compare")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()

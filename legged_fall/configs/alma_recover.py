@@ -12,7 +12,7 @@ class AlmaRecoverCfg(BaseConfig):
     """Environment config of the recovery task; other tasks subclass it and override fields."""
 
     class env:
-        num_envs = 256  # 2 CPU cores: ~30 k physics steps/s keep 256 envs x 48 steps near 2 s per iteration
+        num_envs = 256  # 2 CPU cores: ~13 k env steps/s end to end, so 256 envs x 48 steps is ~1 s an iteration
         # Horizon of the finite MDP. The paper does not give it; 6 s = up to 1.5 s with the actuators off,
         # ~2.5 s to stop the fall and stand up, and the 2 s window in which the task rewards count.
         episode_length_s = 6.0
@@ -148,7 +148,7 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class runner:
         experiment_name = "alma_recover"
         run_name = ""
-        max_iterations = 300
+        max_iterations = 1500  # ~25 min on 2 CPU cores at the defaults
         num_steps_per_env = 48  # as the paper: 4096 envs x 48 steps per iteration on a GPU
         save_interval = 50
         logger = "tensorboard"

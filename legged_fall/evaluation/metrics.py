@@ -20,6 +20,7 @@ class EpisodeBatch:
     base_height: np.ndarray  # m
     active: np.ndarray  # whether the actuators were enabled in the step
     mean_abs_torque: np.ndarray  # (episodes, joints) Nm, over the steps with the actuators enabled
+    episode_return: np.ndarray  # (episodes,) undiscounted sum of the task's rewards
     success: np.ndarray  # (episodes,) bool
 
     @staticmethod
@@ -40,9 +41,10 @@ class Recorder:
                                                                      "base_height", "active")}
         self.abs_torque = torch.zeros(env.num_envs, env.num_joints, device=env.device)
         self.active_steps = torch.zeros(env.num_envs, device=env.device)
+        self.episode_return = torch.zeros(env.num_envs, device=env.device)
         self.success = None
 
-    def record(self, extras: dict) -> None:
+    def record(self, reward: torch.Tensor, extras: dict) -> None:
         """Call after each env.step; reads the step's quantities before the env's own reset runs over them."""
         env = self.env
         active = env.actuators_enabled_last_step | (env.episode_length_buf == 0)  # a reset env ended its episode
@@ -60,12 +62,14 @@ class Recorder:
         self.rows["active"].append(active)
         self.abs_torque += env.torques.abs() * active.unsqueeze(-1)
         self.active_steps += active.float()
+        self.episode_return += reward
 
     def batch(self) -> EpisodeBatch:
         series = {k: torch.stack(v, dim=1).cpu().numpy() for k, v in self.rows.items()}
         mean_torque = (self.abs_torque / self.active_steps.clamp(min=1).unsqueeze(-1)).cpu().numpy()
         success = np.zeros(self.env.num_envs, bool) if self.success is None else self.success.cpu().numpy()
-        return EpisodeBatch(**series, mean_abs_torque=mean_torque, success=success)
+        return EpisodeBatch(**series, mean_abs_torque=mean_torque, episode_return=self.episode_return.cpu().numpy(),
+                            success=success)
 
 
 def summarize(b: EpisodeBatch) -> dict:
@@ -79,6 +83,7 @@ def summarize(b: EpisodeBatch) -> dict:
     return {
         "episodes": int(len(b.success)),
         "success_rate": float(b.success.mean()),
+        "episode_return_mean": float(b.episode_return.mean()),
         "base_impulse_steps_over_floor": int(hits.size),
         "base_impulse_over_floor_mean_Ns": float(hits.mean()) if hits.size else 0.0,
         "peak_base_impulse_mean_Ns": float(peak_impulse.mean()),

@@ -7,6 +7,7 @@ from pathlib import Path
 
 ROWS = [
     ("success_rate", "recovery success rate", "{:.3f}"),
+    ("episode_return_mean", "episode return, mean", "{:.1f}"),
     ("base_impulse_steps_over_floor", "steps with base impulse >= 0.05 N s", "{:d}"),
     ("peak_base_impulse_mean_Ns", "peak base impulse per episode, mean (N s)", "{:.2f}"),
     ("peak_base_impulse_p95_Ns", "peak base impulse per episode, p95 (N s)", "{:.2f}"),

@@ -27,8 +27,8 @@ def evaluate_controller(env, controller: Controller, episodes: int, seed: int, p
             controller.start(env)
             recorder = Recorder(env)
             for _ in range(env.max_episode_length):
-                obs, _, _, extras = env.step(controller.act(env, obs))
-                recorder.record(extras)
+                obs, reward, _, extras = env.step(controller.act(env, obs))
+                recorder.record(reward, extras)
                 if progress is not None:
                     progress.update(env.num_envs)
         batches.append(recorder.batch())

@@ -12,7 +12,7 @@ def main(argv: list[str] | None = None) -> str:
     parser.add_argument("--max_iterations", type=int, default=None)
     parser.add_argument("--resume", action="store_true", help="continue from --load_run/--checkpoint")
     parser.add_argument("--run_name", default=None)
-    parser.add_argument("--torch_threads", type=int, default=1, help="torch threads (MuJoCo takes the cores)")
+    parser.add_argument("--torch_threads", type=int, default=None, help="torch threads (default: every core)")
     args = parser.parse_args(argv)
     configure_threads(args.torch_threads)
 

@@ -7,11 +7,14 @@ import os
 
 
 def configure_threads(nthread: int | None = None) -> None:
-    """Give the cores to MuJoCo: idle torch/OpenMP threads spin otherwise (see benchmarks/train_throughput.py)."""
+    """Torch threads on every core, idle ones sleeping: spinning OpenMP threads take the cores from MuJoCo.
+
+    Measured by benchmarks/train_throughput.py: see the README.
+    """
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import torch
 
-    torch.set_num_threads(nthread or 1)
+    torch.set_num_threads(nthread or os.cpu_count() or 1)
 
 
 def base_parser(description: str) -> argparse.ArgumentParser:
