@@ -176,3 +176,43 @@ def test_a_limp_fall_onto_the_base_is_a_body_collision():
         env.step(torch.zeros(1, 18))
         peak = max(peak, float(env.last_base_impulse[0]))
     assert peak > 1.0  # N s in one policy step: the base hits the ground
+
+
+def test_smoothness_and_damage_terms_on_hand_built_values():
+    env = make_env(num_envs=2)
+    r = env.rewards
+    env.actions = torch.tensor([[1.0] * 18, [0.0] * 18])
+    env.last_actions = torch.zeros(2, 18)
+    assert r._reward_action_rate().tolist() == [18.0, 0.0]
+    env.joint_vel = torch.full((2, 18), 2.0)
+    assert r._reward_joint_velocity().tolist() == [72.0, 72.0]
+    env.torques = torch.full((2, 18), 10.0)
+    assert r._reward_torques().tolist() == [1800.0, 1800.0]
+    env.joint_acc = torch.full((2, 18), 100.0)
+    assert r._reward_joint_acceleration().tolist() == [180000.0, 180000.0]
+    nb = len(alma.DAMAGE_BODIES)
+    env.contact_impulse = torch.zeros(2, nb, 3)
+    env.contact_impulse[0, 0] = torch.tensor([0.0, 3.0, 4.0])  # 5 N s on the base
+    assert r._reward_body_collision().tolist() == [25.0, 0.0]
+    env.net_force = torch.zeros(2, nb, 3)
+    env.net_force[1, 2] = torch.tensor([6.0, 8.0, 0.0])
+    assert r._reward_momentum_change().tolist() == [0.0, 10.0]
+    env.net_impulse = torch.ones(2, nb, 3)
+    env.last_net_impulse = torch.zeros(2, nb, 3)
+    assert r._reward_body_yank().tolist() == [3.0 * nb, 3.0 * nb]
+
+
+def test_arm_tucked_variant_holds_the_arm_and_drives_the_legs():
+    from legged_fall.configs.variants import AlmaRecoverArmTuckedCfg
+
+    cfg = AlmaRecoverArmTuckedCfg()
+    cfg.env.num_envs = 2
+    cfg.sim.nthread = 1
+    cfg.init_state.actuators_disabled_s = [0.04, 0.04]
+    env = FallRecoveryEnv(cfg)
+    assert env.num_actions == 12
+    obs, *_ = env.step(torch.ones(2, 12))
+    assert obs["policy"].shape == (2, 54)  # the last action has 12 entries
+    default = torch.tensor(alma.default_joint_pos())
+    torch.testing.assert_close(env.joint_targets[:, :12], (default[:12] + 0.5).expand(2, -1))
+    torch.testing.assert_close(env.joint_targets[:, 12:], default[12:].expand(2, -1))  # the tucked arm

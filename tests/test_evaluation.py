@@ -72,19 +72,21 @@ def test_freeze_holds_the_pose_captured_when_the_actuators_come_back():
     ctrl = FreezeController(80.0, 2.0, 60.0, 5.0)
     env.reset()
     ctrl.start(env)
-    targets, captured = [], None
-    for _ in range(80):
-        actions = ctrl.act(env, env.get_observations())
-        if captured is None and env.actuators_enabled.all():
-            captured = env.joint_pos.clone()
-        env.step(actions)
-        targets.append(env.default_joint_pos + 0.5 * actions)
-    onset = env.disabled_steps
+    targets, poses = [], []
+    for _ in range(150):
+        poses.append(env.joint_pos.clone())
+        env.step(ctrl.act(env, env.get_observations()))
+        targets.append(env.joint_targets.clone())
     for e in range(4):
-        held = torch.stack([t[e] for t in targets[int(onset[e]):]])
-        assert torch.allclose(held, held[0].expand_as(held))  # one constant target after the onset
-        q_at_onset = targets[int(onset[e])][e]
-        assert not torch.allclose(q_at_onset, env.default_joint_pos, atol=0.05)  # the fall's pose, not the stance
+        onset = int(env.disabled_steps[e])
+        held = torch.stack([t[e] for t in targets[onset:]])
+        assert torch.allclose(held, held[0].expand_as(held))  # one constant target from the onset on
+        torch.testing.assert_close(held[0], poses[onset][e])  # = the joint angles when the drives came back
+        assert not torch.allclose(held[0], env.default_joint_pos, atol=0.05)  # the fall's pose, not the stance
+    error = (env.joint_pos - env.joint_targets).abs()
+    # most joints stay within a few hundredths of a radian under the robot's weight; a joint the robot
+    # lies on is pushed further, so the median, not the max
+    assert float(error.median()) < 0.15
     legs = env.actuators.groups[0][1]
     assert (legs.kp, legs.kd) == (80.0, 2.0)  # the SEA's outer loop runs at the freeze gains
 

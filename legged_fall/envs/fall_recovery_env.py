@@ -79,6 +79,7 @@ class FallRecoveryEnv(VecEnv):
         self.actions = torch.zeros(n, self.num_actions, device=dev)
         self.last_actions = torch.zeros_like(self.actions)
         self.torques = torch.zeros(n, self.num_joints, device=dev)
+        self.joint_targets = self.default_joint_pos.repeat(n, 1)  # q* of the last policy step
         self.contact_impulse = torch.zeros(n, nb, 3, device=dev)
         self.net_force = torch.zeros(n, nb, 3, device=dev)
         self.net_impulse = torch.zeros(n, nb, 3, device=dev)
@@ -126,6 +127,7 @@ class FallRecoveryEnv(VecEnv):
         self.actions = torch.clamp(actions.to(self.device), -clip, clip)
         target = self.default_joint_pos.repeat(self.num_envs, 1)
         target[:, self.actuated] += self.cfg.control.action_scale * self.actions
+        self.joint_targets = target
         enabled = self.actuators_enabled.float().unsqueeze(-1)
         self.contact_impulse.zero_()
         self.net_force.zero_()
