@@ -91,7 +91,7 @@ def rollout(loaded: LoadedPolicy, renderer=None) -> Rollout:
                                                           float(end["final_base_height"][i]), float(peak[env_id])))
                 peak[end["env_ids"]] = 0.0
             if renderer is not None:
-                result.frames.append(renderer.render(env))
+                result.frames.append(renderer.render())
     return result
 
 

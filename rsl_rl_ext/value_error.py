@@ -42,10 +42,7 @@ class EpisodeValueError:
         self.rewards[self.length, envs] = rewards
         self.length += 1
         ended = dones.bool()
-        if truncated is not None:
-            scored = ended & ~truncated.bool()
-        else:
-            scored = ended
+        scored = ended if truncated is None else ended & ~truncated.bool()
         error = None
         if scored.any():
             ids = scored.nonzero(as_tuple=False).flatten()

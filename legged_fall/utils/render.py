@@ -37,7 +37,7 @@ class TrackingRenderer:
         self.camera.elevation = -20.0
         self.camera.azimuth = 135.0
 
-    def render(self, env=None) -> np.ndarray:
+    def render(self) -> np.ndarray:
         self.sim.get_data(self.env_id, self.data)
         self.renderer.update_scene(self.data, camera=self.camera)
         return self.renderer.render().copy()
