@@ -17,11 +17,10 @@ class FallRunner(OnPolicyRunner):
                  env_cfg: dict) -> None:
         self.task = task
         self.env_cfg_dict = env_cfg
-        self.train_cfg_dict = train_cfg
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.train_cfg_dict}
+        infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.cfg}
         tmp = f"{path}.tmp"
         super().save(tmp, infos)
         os.replace(tmp, path)  # never leave a half-written checkpoint behind

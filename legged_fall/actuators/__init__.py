@@ -32,9 +32,8 @@ def make_actuator(cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, d
 class JointActuators:
     """The robot's drives: one Actuator per joint group, assembled into the full (N, 18) torque."""
 
-    def __init__(self, groups: list[tuple[slice, Actuator]], num_joints: int) -> None:
+    def __init__(self, groups: list[tuple[slice, Actuator]]) -> None:
         self.groups = groups
-        self.num_joints = num_joints
 
     def compute(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
         tau = torch.empty_like(q)

@@ -70,7 +70,7 @@ class FallRecoveryEnv(VecEnv):
             (slice(n_legs, self.num_joints), make_actuator(self.cfg.actuators.arm, alma.ARM_JOINTS, self.num_envs,
                                                            self.sim.dt, self.device)),
         ]
-        return JointActuators(groups, self.num_joints)
+        return JointActuators(groups)
 
     def _init_buffers(self) -> None:
         n, dev, nb = self.num_envs, self.device, len(alma.DAMAGE_BODIES)
@@ -87,20 +87,29 @@ class FallRecoveryEnv(VecEnv):
         self.damage_contact_force = torch.zeros(n, nb, 3, device=dev)
         self.last_base_impulse = torch.zeros(n, device=dev)
         self.peak_joint_force = torch.zeros(n, self.num_joints, device=dev)  # N, largest over the policy step
-        self.masses = self.sim.masses().float()[:, self.damage_ids.cpu()].to(dev)
+        self.masses = self._damage_masses()
         self.unstable_resets = 0
         self._refresh_state()
 
     # -- state derived from the simulator ----------------------------------------------------------
+    def _refresh_joints(self) -> None:
+        """The joint state the actuators read every physics step."""
+        self.joint_pos = self.sim.state.joint_pos.float()
+        self.joint_vel = self.sim.state.joint_vel.float()
+
     def _refresh_state(self) -> None:
+        """Everything observations and rewards read, once per policy step."""
         s = self.sim.state
+        self._refresh_joints()
         self.base_quat = s.base_quat.float()
         self.base_height = s.base_pos[:, 2].float()
         self.projected_gravity = projected_gravity(self.base_quat)
         self.base_ang_vel = s.base_ang_vel.float()
-        self.joint_pos = s.joint_pos.float()
-        self.joint_vel = s.joint_vel.float()
         self.joint_acc = s.joint_acc.float()
+
+    def _damage_masses(self) -> torch.Tensor:
+        """(N, |B|) masses of the bodies of B, with each env's randomised base mass."""
+        return self.sim.masses().float()[:, self.damage_ids.cpu()].to(self.device)
 
     def _damage_contact_force(self) -> torch.Tensor:
         """(N, |B|, 3) contact force on the bodies of B, without the foot spheres on the shanks."""
@@ -138,13 +147,14 @@ class FallRecoveryEnv(VecEnv):
             torque = self.actuators.compute(target, self.joint_pos, self.joint_vel) * enabled
             unstable |= self.sim.step(torque)
             self.torques = torque
-            self._refresh_state()
+            self._refresh_joints()
             self.damage_contact_force = self._damage_contact_force()
             self.contact_impulse += self.damage_contact_force * sim_dt
             acc = self.sim.body_linear_acc().float()[:, self.damage_ids]
             self.net_force += self.masses.unsqueeze(-1) * acc / decimation
             joint_force = self.sim.state.joint_force.norm(dim=-1).float()
             self.peak_joint_force = torch.maximum(self.peak_joint_force, joint_force)
+        self._refresh_state()
         self.net_impulse = self.net_force * self.dt
         self.last_base_impulse = self.contact_impulse[:, 0].norm(dim=-1)  # B[0] is the base
         self.episode_length_buf += 1
@@ -198,7 +208,7 @@ class FallRecoveryEnv(VecEnv):
     def reset_idx(self, env_ids: torch.Tensor) -> None:
         """Start new episodes in env_ids: randomise the model, draw a fall, clear the per-env state."""
         self.randomization.apply(env_ids)
-        self.masses[env_ids] = self.sim.masses().float()[env_ids.cpu()][:, self.damage_ids.cpu()].to(self.device)
+        self.masses[env_ids] = self._damage_masses()[env_ids]
         falls = self._sample_falls(env_ids)
         self.sim.lift_above_ground(env_ids)
         self.disabled_steps[env_ids] = falls.disabled_steps
