@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 from collections.abc import Callable
@@ -23,7 +24,8 @@ from legged_fall.actuators.actuator_net import ActuatorNet, resolve_network_path
 from legged_fall.actuators.base import Actuator
 from legged_fall.actuators.drive_fit import fit_pd, ideal_pd_torque, predict, rms
 from legged_fall.actuators.drive_log import training_pairs
-from legged_fall.actuators.net_model import load_network
+from legged_fall.actuators.drive_stability import closed_loop_matrix, spectral_radius
+from legged_fall.actuators.net_model import HISTORY_S, NUM_INPUTS, TORQUE_HOLD_S, load_network
 from legged_fall.actuators.response import (
     TARGETS,
     closed_loop_step,
@@ -39,6 +41,10 @@ from resources.robots import alma
 NETWORK = "resources/actuator_nets/anydrive_sea_net.pt"
 FREQUENCIES = (1.0, 10.0, 20.0)
 LINK_INERTIA = 0.3  # kg m^2, about a swinging ANYmal leg about its HFE
+# kg m^2 at the joint with the drive's armature: below the lightest segment, a free shank and foot about the
+# knee (0.026), a leg in the air about its hip (~0.3), up to the robot's weight on a joint
+STABILITY_INERTIAS = (0.005, 0.01, 0.015, 0.02, 0.026, 0.05, 0.1, 0.3, 1.0, 2.0)
+LIGHT_LINK_INERTIA = 0.026
 
 
 def held_out_errors(network: torch.jit.ScriptModule, samples: int, seed: int) -> None:
@@ -84,12 +90,34 @@ def responses(network: torch.jit.ScriptModule) -> None:
                  lambda: ActuatorNet(1, ("j",), 0.005, "cpu", network, float("inf"), float("inf"), None))
     print("    (target fit: 12.8 Hz, zeta 0.4, 2 ms delay; gains relative to 85 Nm/rad; 5 ms rows hold each target "
           "for the step, which adds 2.5 ms of lag)")
-    sea_rise, sea_over = closed_loop_step(SEADrive(1, ("j",), 0.005, "cpu"), LINK_INERTIA)
-    net = ActuatorNet(1, ("j",), 0.005, "cpu", network, float("inf"), float("inf"), None)
-    net_rise, net_over = closed_loop_step(net, LINK_INERTIA)
-    print(f"    closed-loop 0.2 rad position step of a {LINK_INERTIA} kg m^2 link at 5 ms: SEA rise "
-          f"{sea_rise * 1e3:.1f} ms overshoot {sea_over * 100:.1f} %, network rise {net_rise * 1e3:.1f} ms "
-          f"overshoot {net_over * 100:.1f} %")
+    for inertia in (LIGHT_LINK_INERTIA, LINK_INERTIA):
+        sea_rise, sea_over = closed_loop_step(SEADrive(1, ("j",), 0.005, "cpu"), inertia)
+        net = ActuatorNet(1, ("j",), 0.005, "cpu", network, float("inf"), float("inf"), None)
+        net_rise, net_over = closed_loop_step(net, inertia)
+        print(f"    closed-loop 0.2 rad position step of a free {inertia} kg m^2 link at 5 ms: SEA rise "
+              f"{sea_rise * 1e3:.1f} ms overshoot {sea_over * 100:.1f} %, network rise {net_rise * 1e3:.1f} ms "
+              f"overshoot {net_over * 100:.1f} %")
+
+
+def stability(network: torch.jit.ScriptModule) -> None:
+    lags = tuple(round(age / TORQUE_HOLD_S) for age in HISTORY_S)
+    inertias = torch.tensor(STABILITY_INERTIAS, dtype=torch.float64)
+    rest = torch.zeros(1, NUM_INPUTS)
+    radius = spectral_radius(network, rest, inertias, lags, TORQUE_HOLD_S)[0]
+    # the ringing frequency of the dominant eigenvalue, from its angle per step
+    x = rest.clone().requires_grad_(True)
+    (jacobian,) = torch.autograd.grad(network(x).sum(), x)
+    matrix = closed_loop_matrix(jacobian.double().expand(len(inertias), -1), inertias, lags, TORQUE_HOLD_S)
+    eigenvalues = torch.linalg.eigvals(matrix)
+    dominant = eigenvalues.gather(-1, eigenvalues.abs().argmax(-1, keepdim=True)).squeeze(-1)
+    hz = dominant.angle().abs() / (2 * math.pi * TORQUE_HOLD_S)
+    print(f"(c) closed-loop spectral radius of the network at rest with a free link, {TORQUE_HOLD_S * 1e3:g} ms steps "
+          f"(< 1 stable; dominant mode's frequency)")
+    print("    inertia kg m^2 " + " ".join(f"{i:6.3f}" for i in STABILITY_INERTIAS))
+    print("    radius         " + " ".join(f"{float(r):6.3f}" for r in radius))
+    print("    mode Hz        " + " ".join(f"{float(f):6.1f}" for f in hz))
+    unstable = [i for i, r in zip(STABILITY_INERTIAS, radius.tolist()) if r >= 1.0]
+    print(f"    max_radius={float(radius.max()):.3f} unstable_inertias={unstable}")
 
 
 def timed(fn: Callable[[], object], steps: int) -> float:
@@ -101,7 +129,9 @@ def timed(fn: Callable[[], object], steps: int) -> float:
     return (time.perf_counter() - start) / steps * 1e3
 
 
-def cost(network: torch.jit.ScriptModule, num_envs: int, steps: int, repeats: int) -> None:
+def cost(network: torch.jit.ScriptModule, num_envs: int, steps: int, repeats: int,
+         label: str = "(d)") -> tuple[float, float, float]:
+    """Print and return the median ms per step of BatchedSim.step, the network and the SEA simulator."""
     qpos, qvel = fallen_states(num_envs)
     sim = BatchedSim(num_envs, nthread=2)
     sim.reset(qpos=torch.from_numpy(qpos), qvel=torch.from_numpy(qvel))
@@ -132,11 +162,12 @@ def cost(network: torch.jit.ScriptModule, num_envs: int, steps: int, repeats: in
         net_ms.append(timed(net_step, steps))
         sea_ms.append(timed(sea_step, steps))
     sim_t, net_t, sea_t = (statistics.median(m) for m in (sim_ms, net_ms, sea_ms))
-    print(f"(c) cost at N={num_envs} (12 leg joints, torch threads {torch.get_num_threads()}, MuJoCo nthread 2)")
+    print(f"{label} cost at N={num_envs} (12 leg joints, torch threads {torch.get_num_threads()}, MuJoCo nthread 2)")
     print(f"    BatchedSim.step   {sim_t:7.3f} ms/step")
     print(f"    actuator network  {net_t:7.3f} ms/step  = {100 * net_t / sim_t:.1f} % of the sim step (target < 10 %)")
     print(f"    SEA simulator     {sea_t:7.3f} ms/step  = {100 * sea_t / sim_t:.1f} % of the sim step (for reference)")
     print(f"    network_share={net_t / sim_t:.3f}")
+    return sim_t, net_t, sea_t
 
 
 def main() -> None:
@@ -147,12 +178,18 @@ def main() -> None:
     parser.add_argument("--num_envs", type=int, default=1024)
     parser.add_argument("--steps", type=int, default=20, help="physics steps per timing")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--skip-responses", action="store_true", help="leave out (b)")
+    parser.add_argument("--skip-cost", action="store_true", help="leave out (d)")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    network = load_network(resolve_network_path(args.network))
+    network = load_network(resolve_network_path(args.network), dt=TORQUE_HOLD_S)
+    print(f"network {resolve_network_path(args.network)}")
     held_out_errors(network, args.samples, args.seed)
-    responses(network)
-    cost(network, args.num_envs, args.steps, args.repeats)
+    if not args.skip_responses:
+        responses(network)
+    stability(network)
+    if not args.skip_cost:
+        cost(network, args.num_envs, args.steps, args.repeats)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import random
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +14,8 @@ import torch
 import legged_fall.tasks  # noqa: F401  (registers the tasks)
 from legged_fall import LOGS_DIR
 from legged_fall.configs.base_config import BaseConfig, save_yaml, to_dict
+from legged_fall.evaluation.controllers import PolicyController
+from legged_fall.evaluation.run import evaluate_controller
 from legged_fall.registry import make_cfgs, make_env
 from legged_fall.utils.runs import find_checkpoint, find_run, new_run_dir
 from rsl_rl_ext.runner import FallRunner
@@ -49,6 +53,28 @@ def rsl_rl_cfg(train_cfg: BaseConfig) -> dict:
     }
 
 
+# seed of the fixed falls of the in-training evaluation (evaluate.py's default seed draws others)
+EVAL_SEED = 12345
+
+
+def make_evaluator(task: str, env_cfg: BaseConfig, episodes: int, device: str
+                   ) -> Callable[[torch.nn.Module], dict[str, float]]:
+    """Scores a policy on fixed falls of the paper's task: mean actions, no observation noise, no curricula."""
+    cfg = copy.deepcopy(env_cfg)
+    cfg.env.num_envs = episodes
+    cfg.observations.noise.enabled = False
+    cfg.curriculum.steps = 0
+    env = make_env(task, cfg, device=device, seed=EVAL_SEED)
+
+    def evaluate(policy: torch.nn.Module) -> dict[str, float]:
+        batch = evaluate_controller(env, PolicyController(policy), episodes, seed=EVAL_SEED)
+        return {"success_rate": float(batch.success.mean()),
+                "final_base_height": float(batch.base_height[:, -1].mean()),
+                "return": float(batch.episode_return.mean())}
+
+    return evaluate
+
+
 def seed_everything(seed: int) -> None:
     random.seed(seed)
     np.random.seed(seed)
@@ -69,7 +95,10 @@ def train(args: argparse.Namespace) -> Path:
     run_dir.mkdir(parents=True, exist_ok=False)
     save_yaml(env_cfg, str(run_dir / "env.yaml"))
     save_yaml(train_cfg, str(run_dir / "train.yaml"))
-    runner = FallRunner(env, rsl_rl_cfg(train_cfg), str(run_dir), args.device, args.task, to_dict(env_cfg))
+    episodes = train_cfg.runner.eval_episodes
+    evaluator = make_evaluator(args.task, env_cfg, episodes, args.device) if episodes > 0 else None
+    runner = FallRunner(env, rsl_rl_cfg(train_cfg), str(run_dir), args.device, args.task, to_dict(env_cfg),
+                        evaluator)
     runner.add_git_repo_to_log(__file__)
     if resume_from is not None:
         print(f"resuming from {resume_from}")

@@ -1,9 +1,11 @@
-"""rsl_rl's OnPolicyRunner, extended with task-aware checkpoints."""
+"""rsl_rl's OnPolicyRunner, extended with task-aware checkpoints, env training state and evaluation at saves."""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 
+import torch
 from rsl_rl.env import VecEnv
 from rsl_rl.runners import OnPolicyRunner
 
@@ -11,21 +13,49 @@ from rsl_rl_ext.checkpoint import read_checkpoint
 
 
 class FallRunner(OnPolicyRunner):
-    """Stores the task name and the resolved env and train configs inside every checkpoint."""
+    """Stores the task, the resolved configs and the env's training state (curricula) in every checkpoint.
+
+    With an evaluator, every checkpoint's policy is also scored (deterministic actions on fixed falls)
+    and the figures are logged under Eval/ at its iteration.
+    """
 
     def __init__(self, env: VecEnv, train_cfg: dict, log_dir: str | None, device: str, task: str,
-                 env_cfg: dict) -> None:
+                 env_cfg: dict, evaluator: Callable[[torch.nn.Module], dict[str, float]] | None = None) -> None:
         self.task = task
         self.env_cfg_dict = env_cfg
+        self.evaluator = evaluator
+        self._evaluated_at: int | None = None
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.cfg}
+        infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.cfg,
+                 "env_state": self.env.training_state(),
+                 # the adaptive schedule's rate lives outside the optimizer's state; actions sample torch's stream
+                 "learning_rate": self.alg.learning_rate, "torch_rng_state": torch.get_rng_state()}
         tmp = f"{path}.tmp"
         super().save(tmp, infos)
         os.replace(tmp, path)  # never leave a half-written checkpoint behind
+        if self.evaluator is not None and self._evaluated_at != self.current_learning_iteration:
+            self._evaluate()
+
+    def _evaluate(self) -> None:
+        self._evaluated_at = self.current_learning_iteration
+        self.alg.eval_mode()
+        figures = self.evaluator(self.alg.get_policy())
+        self.alg.train_mode()
+        if self.logger.writer is not None:
+            for name, value in figures.items():
+                self.logger.writer.add_scalar(f"Eval/{name}", value, self.current_learning_iteration)
+        print(f"eval at iteration {self.current_learning_iteration}: "
+              + ", ".join(f"{k} {v:.3f}" for k, v in figures.items()), flush=True)
 
     def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
              map_location: str | None = None) -> dict:
         read_checkpoint(path, expected_task=self.task, map_location=map_location or "cpu")
-        return super().load(path, load_cfg, strict, map_location)
+        infos = super().load(path, load_cfg, strict, map_location)
+        if "env_state" in infos:
+            self.env.load_training_state(infos["env_state"])
+        if "learning_rate" in infos:
+            self.alg.learning_rate = infos["learning_rate"]
+            torch.set_rng_state(infos["torch_rng_state"])
+        return infos

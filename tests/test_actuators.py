@@ -99,23 +99,28 @@ def make_arm(n: int, friction=(0.0, 0.0), delay=(0, 3)) -> DelayedFrictionPD:
 
 
 def test_arm_delay_is_exact_per_env():
+    """The position target arrives d steps late; the PD acts on the current q, qd; friction comes off it."""
     torch.manual_seed(1)
     n, steps = 40, 12
-    arm = make_arm(n)
+    kp, kd = alma.ARM_PD_GAINS
+    arm = make_arm(n, friction=(0.1, 0.3))
     delays = arm.delay_steps.clone()
     assert set(delays.tolist()) == {0, 1, 2, 3}
     targets = 0.5 * torch.rand(steps, n, 6) - 0.25
-    zero = torch.zeros(n, 6)
-    out = torch.stack([arm.compute(targets[k], zero, zero) for k in range(steps)])
-    commanded = alma.ARM_PD_GAINS[0] * targets
+    q = 0.2 * torch.rand(steps, n, 6) - 0.1
+    # every joint moving (|qd| >= 0.05 > the stick speed), so friction is f sign(qd)
+    qd = (0.05 + 0.25 * torch.rand(steps, n, 6)) * torch.where(torch.rand(steps, n, 6) < 0.5, -1.0, 1.0)
+    out = torch.stack([arm.compute(targets[k], q[k], qd[k]) for k in range(steps)])
     for env, d in enumerate(delays.tolist()):
-        expected = torch.cat([torch.zeros(d, 6), commanded[: steps - d, env]])
+        # the episode's first target stands for the ones before it
+        seen = targets[(torch.arange(steps) - d).clamp(min=0), env]
+        expected = kp * (seen - q[:, env]) - kd * qd[:, env] - arm.friction[env] * torch.sign(qd[:, env])
         assert torch.allclose(out[:, env], expected, atol=1e-5), f"env {env} delay {d}"
-    # a reset env draws a new delay and gives no torque until it has passed
+    # a reset env draws a new delay, and its first target fills its history: full torque at once
     arm.reset(torch.tensor([0, 1]))
-    first = arm.compute(targets[0], zero, zero)
+    first = arm.compute(targets[0], q[0], qd[0])
     for env in (0, 1):
-        expected = commanded[0, env] if int(arm.delay_steps[env]) == 0 else torch.zeros(6)
+        expected = kp * (targets[0, env] - q[0, env]) - kd * qd[0, env] - arm.friction[env] * torch.sign(qd[0, env])
         assert torch.allclose(first[env], expected, atol=1e-5)
 
 
@@ -192,12 +197,14 @@ def test_log_roundtrip_and_training_pairs(tmp_path):
     loaded = load_drive_log(tmp_path / "log.npz")
     assert np.array_equal(loaded.tau, log.tau) and loaded.sample_rate == 400.0
     x, y = training_pairs(loaded)
-    assert x.shape == (32, 2, 6) and y.shape == (32, 2)
-    t, j = 20, 1  # pair i is sample i + 8: errors now, 4 and 8 samples back, then velocities
+    # T' = T - 9: 8 samples of history before a pair and the 2-sample (5 ms) torque hold from it
+    assert x.shape == (31, 2, 6) and y.shape == (31, 2)
     err = log.q_target - log.q
-    expected = [err[t + 8, j], err[t + 4, j], err[t, j], log.qd[t + 8, j], log.qd[t + 4, j], log.qd[t, j]]
-    assert x[t, j].tolist() == pytest.approx(expected, rel=1e-6)
-    assert float(y[t, j]) == pytest.approx(log.tau[t + 8, j], rel=1e-6)
+    for t, j in ((0, 0), (20, 1), (30, 1)):  # pair t is sample t + 8: errors now, 4 and 8 samples back, velocities
+        expected = [err[t + 8, j], err[t + 4, j], err[t, j], log.qd[t + 8, j], log.qd[t + 4, j], log.qd[t, j]]
+        assert x[t, j].tolist() == pytest.approx(expected, rel=1e-6)
+        # the target: the measured torque averaged over the 5 ms that start at the pair's sample
+        assert float(y[t, j]) == pytest.approx((log.tau[t + 8, j] + log.tau[t + 9, j]) / 2, rel=1e-5, abs=1e-6)
 
 
 def test_log_loader_errors(tmp_path):

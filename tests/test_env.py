@@ -77,10 +77,10 @@ def test_upright_stance_in_the_last_two_seconds_gives_the_task_maximum():
         sums.zero_()
     env.rewards.compute()
     terms = _task_terms(env)
-    scales = AlmaRecoverCfg.rewards.scales
-    assert terms["stand_joint_position"] == pytest.approx(scales.stand_joint_position * env.dt, rel=1e-5)
-    assert terms["base_height"] == pytest.approx(scales.base_height * env.dt, rel=1e-5)
-    assert terms["base_orientation"] == pytest.approx(scales.base_orientation * env.dt, rel=1e-5)
+    scales, unit = AlmaRecoverCfg.rewards.scales, env.dt * AlmaRecoverCfg.rewards.return_scale
+    assert terms["stand_joint_position"] == pytest.approx(scales.stand_joint_position * unit, rel=1e-5)
+    assert terms["base_height"] == pytest.approx(scales.base_height * unit, rel=1e-5)
+    assert terms["base_orientation"] == pytest.approx(scales.base_orientation * unit, rel=1e-5)
     # lower, tilted and off the stance earns less of each
     joints = torch.tensor(alma.default_joint_pos()) + 0.3
     place(env, qpos_base_z=0.3, quat=(math.cos(0.3), math.sin(0.3), 0.0, 0.0), joint_pos=joints)
@@ -100,6 +100,34 @@ def test_same_state_before_the_window_gives_no_task_reward():
         sums.zero_()
     env.rewards.compute()
     assert all(v == 0.0 for v in _task_terms(env).values())
+
+
+def test_dense_curriculum_pays_the_task_terms_before_the_window_and_fades():
+    env = make_env(num_envs=2, curriculum__steps=100, curriculum__dense_task_weight=0.5)
+    place(env)
+    env.disabled_steps[:] = 0
+    env.episode_length_buf[:] = 10  # long before the window
+    for sums in env.rewards.episode_sums.values():
+        sums.zero_()
+    env.rewards.compute()
+    scales, unit = AlmaRecoverCfg.rewards.scales, env.dt * AlmaRecoverCfg.rewards.return_scale
+    assert _task_terms(env)["base_orientation"] == pytest.approx(0.5 * scales.base_orientation * unit, rel=1e-4)
+    env.curriculum.steps = 100  # the fade is over: the paper's window only
+    for sums in env.rewards.episode_sums.values():
+        sums.zero_()
+    env.rewards.compute()
+    assert all(v == 0.0 for v in _task_terms(env).values())
+
+
+def test_standing_curriculum_starts_upright_on_the_feet_with_the_drives_on():
+    env = make_env(num_envs=16, curriculum__steps=100, curriculum__standing_fraction=1.0)
+    env.reset()
+    assert (env.disabled_steps == 0).all()
+    assert (-env.projected_gravity[:, 2] > 0.999).all()
+    assert torch.allclose(env.joint_pos, env.default_joint_pos.expand(16, -1), atol=1e-5)
+    for _ in range(30):  # lifted clear of the ground, it drops onto its feet
+        env.step(torch.zeros(16, env.num_actions))
+    assert (env.base_height > 0.5).all() and (env.sim.state.foot_force.norm(dim=-1) > 1.0).all()
 
 
 def test_all_rewards_are_zero_while_actuators_are_disabled():

@@ -10,7 +10,7 @@ from legged_fall.actuators.base import Actuator, torque_speed_limits
 from legged_fall.actuators.ideal_pd import IdealPD
 from legged_fall.actuators.sea import SEADrive, SEAParams
 
-# config name -> class with from_config(cfg, joint_names, num_envs, dt, device)
+# config name -> class with from_config(cfg, joint_names, num_envs, dt, device, generator)
 ACTUATOR_MODELS: dict[str, type[Actuator]] = {
     "ideal_pd": IdealPD,
     "delayed_friction_pd": DelayedFrictionPD,
@@ -19,14 +19,15 @@ ACTUATOR_MODELS: dict[str, type[Actuator]] = {
 }
 
 
-def make_actuator(cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device) -> Actuator:
-    """The actuator named by cfg.model for the given joints."""
+def make_actuator(cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device,
+                  generator: torch.Generator | None = None) -> Actuator:
+    """The actuator named by cfg.model for the given joints, drawing its per-episode parameters from generator."""
     if cfg.model not in ACTUATOR_MODELS:
         raise ValueError(
             f"unknown actuator model {cfg.model!r} for joints {joint_names[0]}..; choose one of "
             f"{sorted(ACTUATOR_MODELS)}"
         )
-    return ACTUATOR_MODELS[cfg.model].from_config(cfg, joint_names, num_envs, dt, device)
+    return ACTUATOR_MODELS[cfg.model].from_config(cfg, joint_names, num_envs, dt, device, generator)
 
 
 class JointActuators:

@@ -40,9 +40,10 @@ class ActuatorNet(Actuator):
         self._ptr = 0
 
     @classmethod
-    def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device) -> ActuatorNet:
+    def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device,
+                    generator: torch.Generator | None = None) -> ActuatorNet:
         """The network at cfg.network_path (relative paths from the repo root) with cfg's torque envelope."""
-        network = load_network(resolve_network_path(cfg.network_path), device)
+        network = load_network(resolve_network_path(cfg.network_path), device, dt)
         return cls(num_envs, joint_names, dt, device, network, cfg.torque_limit, cfg.velocity_limit,
                    getattr(cfg, "stall_torque", None))
 

@@ -10,12 +10,15 @@ import torch
 class Actuator(ABC):
     """Torque model for one joint group (legs or arm) of every environment, with per-env state."""
 
-    def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str) -> None:
+    def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
+                 generator: torch.Generator | None = None) -> None:
         self.num_envs = num_envs
         self.joint_names = joint_names
         self.num_joints = len(joint_names)
         self.dt = dt
         self.device = torch.device(device)
+        # the stream of per-episode random parameters: the env's, so that a seed fixes them
+        self.generator = generator
 
     @abstractmethod
     def compute(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:

@@ -7,8 +7,9 @@ from collections.abc import Callable
 
 import torch
 
+from legged_fall.actuators.drive_stability import StabilityPenalty
 from legged_fall.actuators.ideal_pd import IdealPD
-from legged_fall.actuators.net_model import ScaledMLP
+from legged_fall.actuators.net_model import HISTORY_S, TORQUE_HOLD_S, ScaledMLP
 from resources.robots import alma
 
 
@@ -42,7 +43,7 @@ def rms(pred: torch.Tensor, target: torch.Tensor) -> float:
 
 def ideal_pd_torque(x: torch.Tensor, kp: float, kd: float) -> torch.Tensor:
     """(M,) torque of the leg's IdealPD (with its torque-speed envelope) for (M, 6) network inputs."""
-    error, velocity = x[:, :1], x[:, 3:4]
+    error, velocity = x[:, :1], x[:, len(HISTORY_S): len(HISTORY_S) + 1]
     pd = IdealPD(len(x), ("leg",), 0.005, x.device, kp, kd, alma.LEG_TORQUE_LIMIT, alma.LEG_VELOCITY_LIMIT,
                  alma.LEG_ENVELOPE_STALL_TORQUE)
     return pd.compute(error, torch.zeros_like(error), velocity).squeeze(1)
@@ -50,7 +51,7 @@ def ideal_pd_torque(x: torch.Tensor, kp: float, kd: float) -> torch.Tensor:
 
 def fit_pd(x: torch.Tensor, y: torch.Tensor) -> tuple[float, float]:
     """Least-squares (Kp, Kd) of y = Kp error - Kd velocity on the newest error and velocity."""
-    basis = torch.stack([x[:, 0], -x[:, 3]], dim=1).double()
+    basis = torch.stack([x[:, 0], -x[:, len(HISTORY_S)]], dim=1).double()
     solution = torch.linalg.lstsq(basis, y.double().unsqueeze(1)).solution.squeeze(1)
     return float(solution[0]), float(solution[1])
 
@@ -63,8 +64,14 @@ def predict(model: torch.nn.Module, x: torch.Tensor, batch_size: int = 65536) ->
 
 def train_network(x_train: torch.Tensor, y_train: torch.Tensor, x_val: torch.Tensor, y_val: torch.Tensor,
                   epochs: int, seed: int, batch_size: int = 1024, lr: float = 3e-3,
+                  stability: StabilityPenalty | None = None,
                   report: Callable[[int, float, float], None] | None = None) -> tuple[ScaledMLP, list[float]]:
-    """Train the actuator network (Adam, cosine-decayed learning rate); returns it and its per-epoch val RMS."""
+    """Train the actuator network (Adam, cosine-decayed learning rate); returns it and its per-epoch val RMS.
+
+    With a stability penalty the loss also pays for closed-loop instability of the network linearised at
+    points of the batch, stepped at the env's physics step TORQUE_HOLD_S.
+    """
+    lags = tuple(round(age / TORQUE_HOLD_S) for age in HISTORY_S)
     torch.manual_seed(seed)
     model = ScaledMLP(x_train.mean(0), x_train.std(0).clamp(min=1e-6), float(y_train.std().clamp(min=1e-6)))
     optimizer = torch.optim.Adam(model.parameters(), lr=lr)
@@ -78,12 +85,15 @@ def train_network(x_train: torch.Tensor, y_train: torch.Tensor, x_val: torch.Ten
         for i in range(0, len(x_train), batch_size):
             rows = order[i: i + batch_size]
             # the loss on the scaled torque keeps the gradient size independent of the torque range
-            loss = torch.mean(((model(x_train[rows]) - y_train[rows]) / scale) ** 2)
+            fit = torch.mean(((model(x_train[rows]) - y_train[rows]) / scale) ** 2)
+            loss = fit
+            if stability is not None and (i // batch_size) % stability.every == 0:
+                loss = fit + stability(model, x_train[rows], lags, TORQUE_HOLD_S)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()
             schedule.step()
-            total += float(loss.detach()) * len(rows)
+            total += float(fit.detach()) * len(rows)
         train_rms = math.sqrt(total / len(x_train)) * float(scale)
         val_history.append(rms(predict(model, x_val), y_val))
         if report is not None:

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from legged_fall.actuators.net_model import HISTORY_S, stack_inputs
+from legged_fall.actuators.net_model import HISTORY_S, TORQUE_HOLD_S, stack_inputs
 
 FORMAT_VERSION = 1
 NETWORK_SAMPLE_RATE = 400.0
@@ -148,12 +148,28 @@ def history_lags(sample_rate: float) -> list[int]:
     return lags
 
 
+def hold_samples(sample_rate: float) -> int:
+    """Samples of the log in the network's torque-hold step TORQUE_HOLD_S (2 at 400 Hz)."""
+    hold = round(TORQUE_HOLD_S * sample_rate)
+    if hold < 1 or abs(hold - TORQUE_HOLD_S * sample_rate) > 1e-6:
+        raise DriveLogError(f"the torque-hold step {TORQUE_HOLD_S} s is not a whole number of samples at "
+                            f"{sample_rate:g} Hz")
+    return hold
+
+
 def training_pairs(log: DriveLog) -> tuple[torch.Tensor, torch.Tensor]:
-    """(inputs (T', J, 6), measured torque (T', J)) for every sample with a full history, T' = T - 8 at 400 Hz."""
+    """(inputs (T', J, 6), target torque (T', J)) for every sample with a full history and hold step.
+
+    The target is the measured torque averaged over the TORQUE_HOLD_S that starts at the sample: what the
+    simulator must apply over its step. T' = T - 9 at 400 Hz.
+    """
     lags = history_lags(log.sample_rate)
-    first = lags[-1]
+    first, hold = lags[-1], hold_samples(log.sample_rate)
+    count = log.num_samples - first - hold + 1
     error = torch.from_numpy(log.q_target - log.q).float()
     velocity = torch.from_numpy(log.qd).float()
-    errors = torch.stack([error[first - lag: log.num_samples - lag] for lag in lags], dim=-1)
-    velocities = torch.stack([velocity[first - lag: log.num_samples - lag] for lag in lags], dim=-1)
-    return stack_inputs(errors, velocities), torch.from_numpy(log.tau[first:]).float()
+    errors = torch.stack([error[first - lag: first - lag + count] for lag in lags], dim=-1)
+    velocities = torch.stack([velocity[first - lag: first - lag + count] for lag in lags], dim=-1)
+    tau = torch.from_numpy(log.tau).float()
+    target = torch.stack([tau[first + i: first + i + count] for i in range(hold)]).mean(dim=0)
+    return stack_inputs(errors, velocities), target

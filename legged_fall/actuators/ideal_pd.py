@@ -12,8 +12,8 @@ class IdealPD(Actuator):
 
     def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
                  kp: float, kd: float, torque_limit: float, velocity_limit: float,
-                 stall_torque: float | None = None) -> None:
-        super().__init__(num_envs, joint_names, dt, device)
+                 stall_torque: float | None = None, generator: torch.Generator | None = None) -> None:
+        super().__init__(num_envs, joint_names, dt, device, generator)
         self.kp = torch.full((num_envs, self.num_joints), float(kp), device=self.device)
         self.kd = torch.full((num_envs, self.num_joints), float(kd), device=self.device)
         self.torque_limit = torque_limit
@@ -32,9 +32,10 @@ class IdealPD(Actuator):
         return torch.clamp(tau, lower, upper)
 
     @classmethod
-    def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device) -> IdealPD:
+    def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device,
+                    generator: torch.Generator | None = None) -> IdealPD:
         return cls(num_envs, joint_names, dt, device, cfg.kp, cfg.kd, cfg.torque_limit, cfg.velocity_limit,
-                   getattr(cfg, "stall_torque", None))
+                   getattr(cfg, "stall_torque", None), generator)
 
     def compute(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
         return self.clip(self.pd_torque(q_target, q, qd), qd)

@@ -90,7 +90,8 @@ class SEADrive(Actuator):
         self._fresh = torch.ones(num_envs, dtype=torch.bool, device=self.device)
 
     @classmethod
-    def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device) -> SEADrive:
+    def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device,
+                    generator: torch.Generator | None = None) -> SEADrive:
         """SEAParams defaults overridden by the optional dict cfg.sea_params, clipped to cfg's envelope."""
         envelope = (cfg.torque_limit, cfg.velocity_limit, getattr(cfg, "stall_torque", None))
         return cls(num_envs, joint_names, dt, device, SEAParams.from_overrides(getattr(cfg, "sea_params", None)),

@@ -94,8 +94,14 @@ class AlmaRecoverCfg(BaseConfig):
         task_window_s = 2.0  # task rewards only in the last 2 s
         target_pose = "stand"  # joint configuration of the stand_joint_position term (resources/robots/alma)
         target_base_height = 0.5  # m; the base-height reward is maximal at or above it
-        sigma_base_height = 0.01  # m^2
-        sigma_joint_pos = 0.25  # rad^2, on the mean squared joint error
+        # The paper gives neither kernel width. 0.04 m^2 still pays 0.1 of the height term to a base lying
+        # 0.3 m short (0.01 paid nothing below 0.3 m); 0.1 rad^2 pays a robot on its side with its legs in
+        # the stance pose 0.3 of the joint term instead of 0.9 (its legs are right, its body is not).
+        sigma_base_height = 0.04  # m^2
+        sigma_joint_pos = 0.1  # rad^2, on the mean squared joint error
+        # Every term is multiplied by this: returns of O(10), as the paper's Table II (12.9), which a critic
+        # reaches in a few iterations; at 1 the returns of 50-2,000 leave it far behind its targets.
+        return_scale = 0.01
 
         class scales:
             stand_joint_position = 350.0
@@ -108,6 +114,19 @@ class AlmaRecoverCfg(BaseConfig):
             joint_velocity = -5e-4
             torques = -4e-7
             joint_acceleration = -1e-8
+
+    class curriculum:
+        """Training aids that fade out linearly over the first `steps` policy steps of each env (0: none).
+
+        At the end of the fade the task is the paper's. The state (steps taken) is saved in checkpoints.
+        """
+
+        steps = 144_000  # 3000 iterations of 48 steps
+        # Starting upright (Playground's Go1Getup keeps 40 % standing resets): the policy meets the goal
+        # state and learns to hold it still, which the success test asks as much as standing up.
+        standing_fraction = 0.5  # share of resets that start standing still with the drives on, at first
+        # The task terms also before the 2 s window: a pull toward upright and high from the first step
+        dense_task_weight = 1.0  # weight of the task terms outside the task window, at first
 
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
@@ -148,9 +167,11 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class runner:
         experiment_name = "alma_recover"
         run_name = ""
-        max_iterations = 1500  # ~25 min on 2 CPU cores at the defaults
+        max_iterations = 6000  # ~2 h on 2 CPU cores at the defaults
         num_steps_per_env = 48  # as the paper: 4096 envs x 48 steps per iteration on a GPU
-        save_interval = 50
+        save_interval = 100
+        # every checkpoint is scored on this many fixed falls with mean actions (Eval/ in TensorBoard); 0: off
+        eval_episodes = 128
         logger = "tensorboard"
         # Asymmetric actor-critic, the paper's configuration 2: the actor sees the noisy state only; the
         # critic sees the noiseless state, the privileged state and the MDP state (time left, ...).
@@ -159,9 +180,11 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class algorithm:
         class_name = "rsl_rl_ext.ppo:ValueErrorPPO"
         value_loss_coef = 1.0
-        use_clipped_value_loss = True
+        # clipping moves each value by at most clip_param per update: too slow for returns that change by
+        # tens within a few iterations
+        use_clipped_value_loss = False
         clip_param = 0.2
-        entropy_coef = 0.005
+        entropy_coef = 0.001
         num_learning_epochs = 5
         num_mini_batches = 4
         learning_rate = 1e-3
@@ -169,16 +192,25 @@ class AlmaRecoverTrainCfg(BaseConfig):
         # The paper does not give gamma; 0.995 (a 2 s half-life at 100 Hz) lets the value of standing at the
         # end reach back to the fall.
         gamma = 0.995
-        lam = 0.95
+        lam = 0.98
         desired_kl = 0.01
         max_grad_norm = 1.0
+        # left-right mirror augmentation (legged_fall/envs/symmetry.py): every minibatch also holds the mirror of
+        # each sample; works for 18 and 12 (arm tucked) actions
+        symmetry_cfg = {
+            "use_data_augmentation": True,
+            "use_mirror_loss": False,
+            "mirror_loss_coeff": 0.0,
+            "data_augmentation_func": "legged_fall.envs.symmetry:mirror_batch",
+        }
 
     class actor:
         class_name = "MLPModel"
         hidden_dims = [256, 128, 64]
         activation = "elu"
         obs_normalization = True
-        distribution_cfg = {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"}
+        # std 0.5 of a 0.5 rad action scale: at 1.0 the noise alone shakes a standing robot over
+        distribution_cfg = {"class_name": "GaussianDistribution", "init_std": 0.5, "std_type": "scalar"}
 
     class critic:
         class_name = "MLPModel"

@@ -10,6 +10,7 @@ from tensordict import TensorDict
 
 from legged_fall.actuators import JointActuators, make_actuator
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
+from legged_fall.envs.curriculum import FadingCurriculum
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
 from legged_fall.envs.resets import sample_fall_states
@@ -51,6 +52,7 @@ class FallRecoveryEnv(VecEnv):
         self.num_actions = len(self.actuated)
         self.actuators = self._make_actuators()
         self.randomization = DomainRandomization(cfg.domain_rand, self.sim, self.generator_cpu())
+        self.curriculum = FadingCurriculum(cfg.curriculum)
         self.rewards = RecoveryRewards(self)
         self.damage_ids = torch.tensor([alma.ROBOT_BODIES.index(b) for b in alma.DAMAGE_BODIES], device=self.device)
         self.shank_slots = torch.tensor([alma.DAMAGE_BODIES.index(b) for b in alma.SHANK_BODIES], device=self.device)
@@ -66,9 +68,9 @@ class FallRecoveryEnv(VecEnv):
         n_legs = len(alma.LEG_JOINTS)
         groups = [
             (slice(0, n_legs), make_actuator(self.cfg.actuators.legs, alma.LEG_JOINTS, self.num_envs, self.sim.dt,
-                                             self.device)),
+                                             self.device, self.generator)),
             (slice(n_legs, self.num_joints), make_actuator(self.cfg.actuators.arm, alma.ARM_JOINTS, self.num_envs,
-                                                           self.sim.dt, self.device)),
+                                                           self.sim.dt, self.device, self.generator)),
         ]
         return JointActuators(groups)
 
@@ -158,6 +160,7 @@ class FallRecoveryEnv(VecEnv):
         self.net_impulse = self.net_force * self.dt
         self.last_base_impulse = self.contact_impulse[:, 0].norm(dim=-1)  # B[0] is the base
         self.episode_length_buf += 1
+        self.curriculum.step()
 
         reward = self.rewards.compute()
         self.last_actions = self.actions.clone()
@@ -230,6 +233,9 @@ class FallRecoveryEnv(VecEnv):
         """
         falls = sample_fall_states(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
                                    self.dt, self.generator)
+        standing = torch.rand(len(env_ids), generator=self.generator, device=self.device) < \
+            self.curriculum.value("standing_fraction")
+        falls.stand(standing, self.default_joint_pos)
         pending = torch.arange(len(env_ids), device=self.device)
         for attempt in range(tries + 1):
             self.sim.reset(env_ids[pending], qpos=falls.qpos[pending], qvel=falls.qvel[pending])
@@ -244,6 +250,19 @@ class FallRecoveryEnv(VecEnv):
                                             self.joint_limits, self.dt, self.generator)
                 falls.qpos[pending, 7:] = redraw.qpos[:, 7:]
         return falls
+
+    def training_state(self) -> dict:
+        """What a resumed training needs of the env beyond its config: the curricula's progress, its random streams.
+
+        The episodes in flight are not part of it: a resumed run starts fresh falls in every env.
+        """
+        return {"curriculum": self.curriculum.state_dict(), "generator": self.generator.get_state(),
+                "randomization_generator": self.randomization.generator.get_state()}
+
+    def load_training_state(self, state: dict) -> None:
+        self.curriculum.load_state_dict(state["curriculum"])
+        self.generator.set_state(state["generator"])
+        self.randomization.generator.set_state(state["randomization_generator"])
 
     def set_pd_gains(self, leg_kp: float, leg_kd: float, arm_kp: float, arm_kd: float) -> None:
         """Replace the drives' joint PD gains (the freeze and damp baselines)."""

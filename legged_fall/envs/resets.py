@@ -17,6 +17,16 @@ class FallStates:
     qvel: torch.Tensor  # (n, 6 + J)
     disabled_steps: torch.Tensor  # (n,) policy steps with zero torque at the episode's start
 
+    def stand(self, mask: torch.Tensor, default_joint_pos: torch.Tensor) -> None:
+        """Make the masked states upright and still in the default stance with the drives on (keeping yaw)."""
+        yaw_quat = self.qpos[mask, 3:7].clone()
+        yaw_quat[:, 1:3] = 0.0  # drop roll and pitch approximately; the drives then hold the stance
+        self.qpos[mask, 2] = 0.0  # the env lifts the feet onto the ground
+        self.qpos[mask, 3:7] = yaw_quat / yaw_quat.norm(dim=-1, keepdim=True).clamp(min=1e-6)
+        self.qpos[mask, 7:] = default_joint_pos
+        self.qvel[mask] = 0.0
+        self.disabled_steps[mask] = 0
+
 
 def _uniform(bounds, shape, generator: torch.Generator, device) -> torch.Tensor:
     lo, hi = bounds

@@ -26,7 +26,7 @@ class RecoveryRewards:
         if missing:
             known = sorted(m[len("_reward_"):] for m in dir(self) if m.startswith("_reward_"))
             raise ValueError(f"reward scale(s) {missing} have no _reward_<name> term; known terms: {known}")
-        self.scales = {name: scale * env.dt for name, scale in scales.items() if scale != 0}
+        self.scales = {name: scale * env.dt * self.cfg.return_scale for name, scale in scales.items() if scale != 0}
         self.terms = {name: getattr(self, f"_reward_{name}") for name in self.scales}
         self.task_window_steps = int(round(self.cfg.task_window_s / env.dt))
         self.episode_sums = {name: torch.zeros(env.num_envs, device=env.device) for name in self.scales}
@@ -36,9 +36,13 @@ class RecoveryRewards:
         return self.env.episode_length_buf > self.env.max_episode_length - self.task_window_steps
 
     def compute(self) -> torch.Tensor:
-        """(N,) reward of the step just taken; zero while the actuators are disabled."""
+        """(N,) reward of the step just taken; zero while the actuators are disabled.
+
+        Task terms count fully in the task window and with the curriculum's dense weight before it.
+        """
         enabled = self.env.actuators_enabled_last_step.float()
-        window = self.in_task_window().float()
+        dense = self.env.curriculum.value("dense_task_weight")
+        window = self.in_task_window().float() * (1.0 - dense) + dense
         total = torch.zeros(self.env.num_envs, device=self.env.device)
         for name, term in self.terms.items():
             value = term() * self.scales[name] * enabled

@@ -11,8 +11,7 @@ from legged_fall.evaluation.metrics import EpisodeBatch, Recorder
 
 def reseed(env, seed: int) -> None:
     """Make the next reset draw the falls and parameters of `seed`, whatever ran before."""
-    torch.manual_seed(seed)  # the actuator models draw their per-episode parameters from torch's global RNG
-    env.generator.manual_seed(seed)
+    env.generator.manual_seed(seed)  # the falls and the actuators' per-episode parameters
     env.randomization.generator.manual_seed(seed + 1)
 
 

@@ -5,7 +5,7 @@ gravity-like load and viscous loss (some links are locked, like a leg in stance)
 loads and impacts. Its position target changes every 2 s segment among sines and log chirps (1-25 Hz),
 random steps, smooth random motion and holds. Logged q, qd and tau carry encoder and torque-sensor noise.
 
-    python -m legged_fall.scripts.generate_drive_data --out /tmp/drive_log.npz [--samples 1000000] [--seed 0]
+    python -m legged_fall.scripts.generate_drive_data --out /tmp/drive_log.npz [--samples 2000000] [--seed 0]
 """
 
 from __future__ import annotations
@@ -44,9 +44,14 @@ class Excitation:
     step_hold: tuple[float, float] = (0.05, 0.5)  # s, mean hold time of the random steps
     # relative frequency of the segment kinds: sine, chirp, steps, smooth random, hold
     kind_weights: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0)
-    link_inertia: tuple[float, float] = (0.05, 2.0)  # kg m^2, log-uniform; swinging leg to loaded stance
+    # kg m^2 at the joint (link plus the drive's reflected armature), log-uniform: from below the lightest
+    # real segment (a free shank and foot about the knee, 0.026 with armature) to a loaded stance
+    link_inertia: tuple[float, float] = (0.01, 2.0)
     locked_fraction: float = 0.15  # links held still (foot on the ground)
     gravity_torque: float = 30.0  # Nm, max of m g l
+    # Loads on a link lighter than this (kg m^2) shrink with its inertia: a free shank's gravity torque
+    # is ~0.6 Nm and nothing pushes it with 20 Nm, while a leg in stance carries the full loads
+    full_load_inertia: float = 0.3
     link_damping: float = 0.5  # Nm s/rad, max
     load_bias: float = 20.0  # Nm, per-segment constant external load, uniform +-
     load_wobble: float = 10.0  # Nm, max amplitude of the slow (0.2-5 Hz) external load
@@ -113,6 +118,11 @@ def make_targets(num_seg: int, num_drives: int, seg_len: int, rate: float, ex: E
     return base.T + excitation
 
 
+def load_scale(inertia: torch.Tensor, ex: Excitation) -> torch.Tensor:
+    """(num_drives,) factor on the gravity and external loads of links of the given inertia."""
+    return torch.clamp(inertia / ex.full_load_inertia, max=1.0)
+
+
 def make_loads(num_seg: int, num_drives: int, seg_len: int, rate: float, inertia: torch.Tensor, ex: Excitation,
                gen: torch.Generator) -> torch.Tensor:
     """(T, num_drives) external torque on the link: per-segment bias, slow wobble and short impacts."""
@@ -120,7 +130,7 @@ def make_loads(num_seg: int, num_drives: int, seg_len: int, rate: float, inertia
     tau = torch.arange(seg_len, dtype=torch.float64) / rate
     bias = _uniform(-ex.load_bias, ex.load_bias, shape, gen).unsqueeze(-1)
     wobble = _uniform(0.0, ex.load_wobble, shape, gen).unsqueeze(-1) * _slow_wave(shape, tau, (0.2, 5.0), gen)
-    load = (bias + wobble).permute(0, 2, 1).reshape(num_seg * seg_len, num_drives)
+    load = (bias + wobble).permute(0, 2, 1).reshape(num_seg * seg_len, num_drives) * load_scale(inertia, ex)
     # impacts: rectangular pulses whose impulse gives the link a random velocity change
     starts = torch.rand(load.shape, generator=gen, dtype=torch.float64) < ex.impact_rate / rate
     rows, cols = starts.nonzero(as_tuple=True)
@@ -133,8 +143,26 @@ def make_loads(num_seg: int, num_drives: int, seg_len: int, rate: float, inertia
     return load
 
 
+def sample_links(num_drives: int, ex: Excitation, gen: torch.Generator) -> Links:
+    """The random link of each drive: inertia log-uniform, gravity load scaled down on light links."""
+    inertia = _log_uniform(*ex.link_inertia, (num_drives,), gen)
+    return Links(
+        inertia=inertia,
+        gravity=_uniform(0.0, ex.gravity_torque, (num_drives,), gen) * load_scale(inertia, ex),
+        gravity_phase=_uniform(-math.pi, math.pi, (num_drives,), gen),
+        damping=_uniform(0.0, ex.link_damping, (num_drives,), gen),
+        locked=torch.rand(num_drives, generator=gen, dtype=torch.float64) < ex.locked_fraction,
+    )
+
+
 def generate(samples: int, seed: int, params: SEAParams | None = None, ex: Excitation | None = None) -> DriveLog:
     """A drive log of at least `samples` samples (all drives together) at the network's 400 Hz."""
+    return generate_with_links(samples, seed, params, ex)[0]
+
+
+def generate_with_links(samples: int, seed: int, params: SEAParams | None = None,
+                        ex: Excitation | None = None) -> tuple[DriveLog, Links]:
+    """generate's drive log and the link each of its drives (columns) moved."""
     ex = ex or Excitation()
     rate = NETWORK_SAMPLE_RATE
     seg_len = round(SEGMENT_S * rate)
@@ -143,33 +171,27 @@ def generate(samples: int, seed: int, params: SEAParams | None = None, ex: Excit
     num_seg = math.ceil(num_samples / seg_len)
     gen = torch.Generator().manual_seed(seed)
 
-    inertia = _log_uniform(*ex.link_inertia, (num_drives,), gen)
-    links = Links(
-        inertia=inertia,
-        gravity=_uniform(0.0, ex.gravity_torque, (num_drives,), gen),
-        gravity_phase=_uniform(-math.pi, math.pi, (num_drives,), gen),
-        damping=_uniform(0.0, ex.link_damping, (num_drives,), gen),
-        locked=torch.rand(num_drives, generator=gen, dtype=torch.float64) < ex.locked_fraction,
-    )
+    links = sample_links(num_drives, ex, gen)
     targets = make_targets(num_seg, num_drives, seg_len, rate, ex, gen)[:num_samples]
-    loads = make_loads(num_seg, num_drives, seg_len, rate, inertia, ex, gen)[:num_samples]
+    loads = make_loads(num_seg, num_drives, seg_len, rate, links.inertia, ex, gen)[:num_samples]
     drive = SEADrive(1, tuple(f"sea_{i:03d}" for i in range(num_drives)), 1.0 / rate, "cpu", params)
     q, qd, tau = run_rig(drive, links, targets, loads)
 
     def noisy(x: torch.Tensor, sigma: float) -> np.ndarray:
         return (x + sigma * torch.randn(x.shape, generator=gen, dtype=torch.float64)).numpy()
 
-    return DriveLog(
+    log = DriveLog(
         sample_rate=rate, time=np.arange(num_samples) / rate, joint_names=np.array(drive.joint_names),
         q_target=targets.numpy(), q=noisy(q, ex.position_noise), qd=noisy(qd, ex.velocity_noise),
         tau=noisy(tau, ex.torque_noise),
     )
+    return log, links
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, required=True, help="output .npz drive log")
-    parser.add_argument("--samples", type=int, default=1_000_000, help="total samples over all drives")
+    parser.add_argument("--samples", type=int, default=2_000_000, help="total samples over all drives")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     torch.set_num_threads(1)

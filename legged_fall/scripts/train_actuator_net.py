@@ -1,10 +1,13 @@
 """Train the leg actuator network on a 400 Hz drive log and compare it with ideal PD models.
 
-    python -m legged_fall.scripts.train_actuator_net --data /tmp/drive_log.npz [--out DIR] [--epochs N] [--seed S]
+    python -m legged_fall.scripts.train_actuator_net --data /tmp/drive_log.npz --out DIR [--epochs N] [--seed S]
 
 Holds out whole 2 s segments of single joints for validation, prints train/validation RMS torque error
 next to the ideal PD (Kp 80, Kd 2, and least-squares Kp/Kd), and writes DIR/anydrive_sea_net.pt
 (TorchScript, input scaling inside) and DIR/anydrive_sea_net.png (predicted vs measured on held-out data).
+The loss also pays for closed-loop instability on light links (legged_fall/actuators/drive_stability.py);
+the worst closed-loop spectral radius over those links is printed at the end (below 1 is stable).
+To ship a network, --out resources/actuator_nets.
 """
 
 from __future__ import annotations
@@ -16,10 +19,10 @@ from pathlib import Path
 import matplotlib
 import torch
 
-from legged_fall import ROOT_DIR
 from legged_fall.actuators.drive_fit import fit_pd, ideal_pd_torque, predict, rms, segment_split, train_network
 from legged_fall.actuators.drive_log import history_lags, load_drive_log, training_pairs
-from legged_fall.actuators.net_model import save_network
+from legged_fall.actuators.drive_stability import StabilityPenalty, spectral_radius
+from legged_fall.actuators.net_model import HISTORY_S, TORQUE_HOLD_S, save_network
 from resources.robots import alma
 
 matplotlib.use("Agg")
@@ -53,8 +56,9 @@ def plot_validation(path: Path, time_s: torch.Tensor, measured: torch.Tensor, ne
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--data", type=Path, required=True, help="drive log .npz (legged_fall.actuators.drive_log)")
-    parser.add_argument("--out", type=Path, default=ROOT_DIR / "resources" / "actuator_nets")
-    parser.add_argument("--epochs", type=int, default=40)
+    parser.add_argument("--out", type=Path, required=True, help="output folder (resources/actuator_nets ships it)")
+    parser.add_argument("--epochs", type=int, default=20)
+    parser.add_argument("--no-stability", action="store_true", help="train on the torque error alone")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     torch.set_num_threads(2)
@@ -71,7 +75,14 @@ def main() -> None:
     def report(epoch: int, train_rms: float, val_rms: float) -> None:
         print(f"epoch {epoch + 1:3d}  train rms {train_rms:.3f} Nm  val rms {val_rms:.3f} Nm")
 
-    model, _ = train_network(x[train], y[train], x[val], y[val], args.epochs, args.seed, report=report)
+    stability = None if args.no_stability else StabilityPenalty()
+    model, _ = train_network(x[train], y[train], x[val], y[val], args.epochs, args.seed, stability=stability,
+                             report=report)
+    inertias = StabilityPenalty().inertias()
+    radius = spectral_radius(model, torch.zeros(1, x.shape[-1]), inertias,
+                             tuple(round(a / TORQUE_HOLD_S) for a in HISTORY_S), TORQUE_HOLD_S)[0]
+    print("closed-loop spectral radius at rest, per link inertia: "
+          + ", ".join(f"{float(i):.3f} kg m^2: {float(r):.3f}" for i, r in zip(inertias, radius)))
 
     kp, kd = alma.LEG_PD_GAINS
     kp_fit, kd_fit = fit_pd(x[train], y[train])
@@ -89,7 +100,7 @@ def main() -> None:
     net_path = args.out / f"{NETWORK_NAME}.pt"
     save_network(model, net_path, {
         "data": str(args.data), "samples": log.num_joints * log.num_samples, "epochs": args.epochs,
-        "seed": args.seed, "val_rms_nm": errors["network"][1],
+        "seed": args.seed, "stability_penalty": stability is not None, "val_rms_nm": errors["network"][1],
         "pd_80_2_val_rms_nm": errors[f"ideal PD Kp {kp:g} Kd {kd:g}"][1], "pd_fit_gains": [kp_fit, kd_fit],
     })
     # the plotted stretch: the start of the first held-out segment

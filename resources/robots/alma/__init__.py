@@ -33,10 +33,14 @@ GROUND_GEOM = "ground"
 # Arm folded back over the base: upper arm pointing aft, forearm folded forward above it. It is
 # both the arm's default for the recovery task and the held pose of the arm-tucked ablation.
 ARM_TUCKED = {"SH_ROT": 0.0, "SH_FLE": -1.55, "EL_FLE": 3.1, "FA_ROT": 0.0, "WR_FLE": 0.5, "WR_ROT": 0.0}
+# Standing stance, feet tilted in under the hips and knees less bent than the common HFE 0.4 / KFE 0.8.
+# Held by the drives alone (zero action) the common stance sags to 0.44-0.50 m, and at friction 0.5 its
+# feet, 0.2 m outboard of the HAA axes, slide out until the base is at 0.32-0.34 m. This one stands
+# still at 0.57-0.58 m over base mass +-5 kg and friction 0.5-1.25 (python -m benchmarks.closed_loop_drives).
 DEFAULT_JOINT_POS = {
-    **{f"{leg}_HAA": 0.0 for leg in LEGS},
-    **{f"{leg}_HFE": (0.4 if leg.endswith("F") else -0.4) for leg in LEGS},
-    **{f"{leg}_KFE": (-0.8 if leg.endswith("F") else 0.8) for leg in LEGS},
+    **{f"{leg}_HAA": (-0.15 if leg.startswith("L") else 0.15) for leg in LEGS},
+    **{f"{leg}_HFE": (0.3 if leg.endswith("F") else -0.3) for leg in LEGS},
+    **{f"{leg}_KFE": (-0.6 if leg.endswith("F") else 0.6) for leg in LEGS},
     **ARM_TUCKED,
 }
 # Lying on the belly with the legs folded under the base: the resting and self-righting target.

@@ -1,0 +1,83 @@
+"""The training recipe's machinery: critic scale, curricula in checkpoints, exact resume state, in-training evaluation."""
+
+import torch
+
+import legged_fall.tasks  # noqa: F401
+from legged_fall.configs.base_config import to_dict
+from legged_fall.registry import make_cfgs, make_env
+from legged_fall.scripts import train
+from legged_fall.training import make_evaluator, rsl_rl_cfg
+from rsl_rl_ext.runner import FallRunner
+from rsl_rl_ext.value_error import EpisodeValueError
+
+SHORT = ["env.env.num_envs=16", "env.sim.nthread=1", "env.env.episode_length_s=0.6",
+         "env.init_state.actuators_disabled_s=[0.04, 0.1]", "env.rewards.task_window_s=0.3",
+         "train.runner.num_steps_per_env=20", "train.runner.eval_episodes=0"]
+
+
+def _runner(overrides: list[str]) -> FallRunner:
+    env_cfg, train_cfg = make_cfgs("alma_recover", overrides)
+    torch.manual_seed(0)
+    env = make_env("alma_recover", env_cfg, seed=0)
+    return FallRunner(env, rsl_rl_cfg(train_cfg), None, "cpu", "alma_recover", to_dict(env_cfg))
+
+
+def _relative_value_error(runner: FallRunner, steps: int = 120) -> float:
+    """Mean squared (value - discounted return) over whole episodes, relative to the mean squared return."""
+    env, critic = runner.env, runner.alg.critic
+    tracker = EpisodeValueError(env.num_envs, runner.alg.gamma, "cpu")
+    returns = EpisodeValueError(env.num_envs, runner.alg.gamma, "cpu")  # error of a zero critic: E[G^2]
+    errors, scales = [], []
+    with torch.inference_mode():
+        obs = env.reset()
+        for _ in range(steps):
+            values = critic(obs).squeeze(-1)
+            obs, reward, done, _ = env.step(runner.alg.get_policy()(obs))
+            error = tracker.add(values, reward, done)
+            scale = returns.add(torch.zeros_like(values), reward, done)
+            if error is not None:
+                errors.append(float(error))
+                scales.append(float(scale))
+    return sum(errors) / sum(scales)
+
+
+def test_the_critic_reaches_the_return_scale_within_a_few_iterations():
+    runner = _runner(SHORT)
+    runner.learn(8)
+    assert _relative_value_error(runner) < 0.3
+    # the defect it guards against: raw returns with a clipped value loss leave the critic far behind
+    slow = _runner([*SHORT, "env.rewards.return_scale=1.0", "train.algorithm.use_clipped_value_loss=true"])
+    slow.learn(8)
+    assert _relative_value_error(slow) > 0.9
+
+
+def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(tmp_path):
+    args = ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
+            *[a for o in SHORT for a in ("--override", o)]]
+    run = train.main([*args, "--max_iterations", "2"])
+    first = torch.load(f"{run}/model_1.pt", weights_only=False)
+    assert first["infos"]["env_state"]["curriculum"]["steps"] == 2 * 20
+    runner = _runner(SHORT)
+    runner.load(f"{run}/model_1.pt")
+    assert runner.current_learning_iteration == 1
+    assert runner.env.curriculum.steps == 40
+    assert runner.alg.learning_rate == first["infos"]["learning_rate"]
+    assert torch.equal(runner.env.generator.get_state(), first["infos"]["env_state"]["generator"])
+    assert torch.equal(torch.get_rng_state(), first["infos"]["torch_rng_state"])
+    resumed = train.main([*args, "--max_iterations", "1", "--resume", "--load_run", run.split("/")[-1]])
+    second = torch.load(f"{resumed}/model_1.pt", weights_only=False)
+    assert second["infos"]["env_state"]["curriculum"]["steps"] == 3 * 20
+
+
+def test_in_training_evaluation_scores_mean_actions_on_fixed_falls():
+    env_cfg, _ = make_cfgs("alma_recover", [o for o in SHORT if o.startswith("env.")])
+    evaluate = make_evaluator("alma_recover", env_cfg, episodes=8, device="cpu")
+    runner = _runner(SHORT)
+    policy = runner.alg.get_policy()
+    first = evaluate(policy)
+    assert set(first) == {"success_rate", "final_base_height", "return"}
+    assert 0.0 < first["final_base_height"] < 1.0
+    # the same falls again, and the action noise does not enter: a wider std gives the same figures
+    with torch.no_grad():
+        policy.distribution.std_param.fill_(5.0)
+    assert evaluate(policy) == first
