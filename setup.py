@@ -20,9 +20,10 @@ setup(
         "tqdm",  # evaluation progress bar
         "matplotlib",  # evaluation and actuator-network plots
         "onnx",  # policy export
+        "onnxruntime",  # play.py checks the exported ONNX policy against the loaded one
         "onnxscript",  # torch.onnx's exporter needs it
         "imageio",  # play.py --video: MP4 through the ffmpeg binary that imageio-ffmpeg ships
         "imageio-ffmpeg",
     ],
-    extras_require={"test": ["pytest", "onnxruntime", "ruff"]},
+    extras_require={"test": ["pytest", "ruff"]},
 )

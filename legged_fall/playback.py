@@ -9,11 +9,11 @@ import numpy as np
 import torch
 
 import legged_fall.tasks  # noqa: F401  (registers the tasks)
-from legged_fall import LOGS_DIR
+from legged_fall import LOGS_DIR, ROOT_DIR
 from legged_fall.configs.base_config import BaseConfig, apply_overrides, update_from_dict
 from legged_fall.registry import get_task, make_env
-from legged_fall.utils.runs import find_checkpoint, find_run
-from rsl_rl_ext.checkpoint import read_checkpoint
+from legged_fall.utils import runs
+from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
 from rsl_rl_ext.runner import FallRunner
 
 
@@ -25,37 +25,89 @@ class LoadedPolicy:
     runner: FallRunner
     policy: torch.nn.Module
     checkpoint: Path
-    run_dir: Path
+    run_dir: Path  # where play writes exported/ and videos/: the run folder, or logs/... for the shipped policy
 
 
-def checkpoint_path(task: str, load_run: str, checkpoint: int, experiment: str | None = None,
-                    logs_root: str | Path | None = None) -> Path:
-    """The checkpoint named by --load_run/--checkpoint in the task's experiment folder."""
+@dataclass(frozen=True)
+class CheckpointChoice:
+    """The checkpoint that play / evaluate use and the folder their outputs go to."""
+
+    path: Path
+    out_dir: Path
+    shipped: bool = False
+
+
+def resolve_checkpoint(task: str, load_run: str = "-1", checkpoint: int | Path = -1, experiment: str | None = None,
+                       logs_root: str | Path | None = None) -> CheckpointChoice:
+    """The checkpoint named by --checkpoint <file>, or by --load_run / --checkpoint <iteration>.
+
+    With neither given and no run of the task's experiment in logs_root, the task's shipped policy
+    (resources/policies/<task>/model.pt), saying so; its outputs then go to <logs>/<experiment>/shipped_policy/.
+    """
+    if isinstance(checkpoint, Path):
+        if str(load_run) != "-1":
+            raise CheckpointError(f"--checkpoint {checkpoint} names a checkpoint file, --load_run {load_run} a run: "
+                                  f"pass one of them (or --checkpoint <iteration> with --load_run)")
+        return CheckpointChoice(checkpoint, checkpoint.parent)
     logs_root = Path(logs_root) if logs_root else LOGS_DIR
     experiment = experiment or get_task(task).train_cfg_class().runner.experiment_name
-    return find_checkpoint(find_run(logs_root, experiment, load_run), checkpoint)
+    if str(load_run) == "-1" and checkpoint == -1 and not runs.list_runs(logs_root, experiment):
+        shipped = runs.shipped_checkpoint(task)
+        if not shipped.is_file():
+            raise CheckpointError(f"no runs with checkpoints in {logs_root / experiment} and no shipped policy at "
+                                  f"{shipped}: train one (python legged_fall/scripts/train.py --task={task}) or pass "
+                                  f"--checkpoint <path to a .pt file>")
+        print(f"no run of '{experiment}' in {logs_root}: using the shipped policy {_shown(shipped)}")
+        return CheckpointChoice(shipped, logs_root / experiment / "shipped_policy", shipped=True)
+    path = runs.find_checkpoint(runs.find_run(logs_root, experiment, load_run), checkpoint)
+    return CheckpointChoice(path, path.parent)
+
+
+def _shown(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(ROOT_DIR))
+    except ValueError:
+        return str(path)
 
 
 def env_cfg_from_checkpoint(task: str, infos: dict, overrides: list[str] | None = None) -> BaseConfig:
-    """The task's env config as it was trained, with play-time overrides (env.* keys) on top."""
+    """The task's env config as it was trained, with play-time overrides (env.* keys) on top.
+
+    The curriculum is off (the paper's task, whatever the training's aids were) unless an override sets it.
+    """
     env_cfg = get_task(task).env_cfg_class()
     update_from_dict(env_cfg, infos["env_cfg"], root="env.")
+    env_cfg.curriculum.steps = 0
     apply_overrides({"env": env_cfg}, overrides or [])
     return env_cfg
 
 
 def load_policy(task: str, path: Path, num_envs: int | None = None, device: str = "cpu",
-                overrides: list[str] | None = None, noise: bool = False, seed: int = 0) -> LoadedPolicy:
+                overrides: list[str] | None = None, noise: bool = False, seed: int = 0,
+                out_dir: Path | None = None) -> LoadedPolicy:
     """Load the checkpoint at path into a fresh env of its task (noise off unless asked)."""
-    infos = read_checkpoint(path, expected_task=task)["infos"]
-    env_cfg = env_cfg_from_checkpoint(task, infos, overrides)
+    data = read_checkpoint(path, expected_task=task)
+    env_cfg = env_cfg_from_checkpoint(task, data["infos"], overrides)
     if num_envs is not None:
         env_cfg.env.num_envs = num_envs
     env_cfg.observations.noise.enabled = noise
+    return policy_from_checkpoint(task, data, env_cfg, path, device=device, seed=seed, out_dir=out_dir)
+
+
+def policy_from_checkpoint(task: str, data: dict, env_cfg: BaseConfig, path: Path, device: str = "cpu",
+                           seed: int = 0, out_dir: Path | None = None) -> LoadedPolicy:
+    """The policy of an already read checkpoint (read_checkpoint's dict) in a fresh env built from env_cfg."""
+    infos = data["infos"]
     env = make_env(task, env_cfg, device=device, seed=seed)
     runner = FallRunner(env, infos["train_cfg"], None, device, task, infos["env_cfg"])
-    runner.load(str(path), map_location=device)
-    return LoadedPolicy(env, runner, runner.get_inference_policy(device), path, path.parent)
+    # what FallRunner.load does, without reading the file again (no optimiser: nothing is trained)
+    runner.alg.load(data, {"actor": True, "critic": True, "iteration": True}, strict=True)
+    runner.current_learning_iteration = data["iter"]
+    if "env_state" in infos:
+        env.load_training_state(infos["env_state"])
+    path = Path(path)
+    return LoadedPolicy(env, runner, runner.get_inference_policy(device), path,
+                        Path(out_dir) if out_dir is not None else path.parent)
 
 
 @dataclass

@@ -37,20 +37,16 @@ def resolve_cfgs(args: argparse.Namespace) -> tuple[BaseConfig, BaseConfig]:
     return env_cfg, train_cfg
 
 
+# runner fields that legged_fall's scripts read themselves; every other runner field goes to rsl-rl-lib
+OWN_RUNNER_FIELDS = ("experiment_name", "max_iterations", "eval_episodes")
+
+
 def rsl_rl_cfg(train_cfg: BaseConfig) -> dict:
-    """The train config as the dict rsl-rl-lib's OnPolicyRunner reads."""
+    """The train config as the dict rsl-rl-lib's OnPolicyRunner reads: the runner section flattened into it."""
     cfg = to_dict(train_cfg)
     runner = cfg.pop("runner")
-    return {
-        "num_steps_per_env": runner["num_steps_per_env"],
-        "save_interval": runner["save_interval"],
-        "obs_groups": runner["obs_groups"],
-        "logger": runner["logger"],
-        "run_name": runner["run_name"],
-        "algorithm": cfg["algorithm"],
-        "actor": cfg["actor"],
-        "critic": cfg["critic"],
-    }
+    cfg.pop("seed")
+    return {**{k: v for k, v in runner.items() if k not in OWN_RUNNER_FIELDS}, **cfg}
 
 
 # seed of the fixed falls of the in-training evaluation (evaluate.py's default seed draws others)
@@ -88,7 +84,8 @@ def train(args: argparse.Namespace) -> Path:
     experiment = train_cfg.runner.experiment_name
     resume_from = None
     if args.resume:  # find it before anything is built or written
-        resume_from = find_checkpoint(find_run(logs_root, experiment, args.load_run), args.checkpoint)
+        resume_from = (args.checkpoint if isinstance(args.checkpoint, Path)
+                       else find_checkpoint(find_run(logs_root, experiment, args.load_run), args.checkpoint))
     seed_everything(train_cfg.seed)
     env = make_env(args.task, env_cfg, device=args.device, seed=train_cfg.seed)
     run_dir = new_run_dir(logs_root, experiment, train_cfg.runner.run_name)

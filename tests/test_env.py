@@ -15,6 +15,7 @@ def make_env(num_envs=4, **changes):
     cfg = AlmaRecoverCfg()
     cfg.env.num_envs = num_envs
     cfg.sim.nthread = 1
+    cfg.curriculum.steps = 0  # the paper's task unless a test asks for the curriculum
     for path, value in changes.items():
         node = cfg
         *parents, leaf = path.split("__")

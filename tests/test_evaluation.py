@@ -1,13 +1,16 @@
 """Evaluation metrics on cases with known answers, the baselines' behaviour, and evaluate.py end to end."""
 
 import json
+import math
 
 import mujoco
 import numpy as np
 import pytest
 import torch
 
-from legged_fall.evaluation.controllers import DampController, FreezeController
+from legged_fall.evaluation import landing
+from legged_fall.evaluation.controllers import DampController, FreezeController, ZeroActionController
+from legged_fall.evaluation.metrics import EpisodeBatch, summarize
 from legged_fall.evaluation.run import evaluate_controller
 from legged_fall.scripts import evaluate
 from legged_fall.sim.model import _contact_force_sensor, build_spec, sensor_layout
@@ -68,7 +71,8 @@ def test_joint_internal_force_of_a_hanging_robot_equals_the_supported_weight():
 
 
 def test_freeze_holds_the_pose_captured_when_the_actuators_come_back():
-    env = make_env(num_envs=4, init_state__actuators_disabled_s=[0.2, 0.6], actuators__legs__model="sea")
+    env = make_env(num_envs=4, curriculum__steps=0, init_state__actuators_disabled_s=[0.2, 0.6],
+                   actuators__legs__model="sea")
     ctrl = FreezeController(80.0, 2.0, 60.0, 5.0)
     env.reset()
     ctrl.start(env)
@@ -92,7 +96,8 @@ def test_freeze_holds_the_pose_captured_when_the_actuators_come_back():
 
 
 def test_damp_applies_no_stiffness():
-    env = make_env(num_envs=2, init_state__actuators_disabled_s=[0.04, 0.04], actuators__legs__model="ideal_pd",
+    env = make_env(num_envs=2, curriculum__steps=0, init_state__actuators_disabled_s=[0.04, 0.04],
+                   actuators__legs__model="ideal_pd",
                    actuators__arm__model="ideal_pd")
     ctrl = DampController(5.0, 5.0)
     env.reset()
@@ -105,9 +110,9 @@ def test_damp_applies_no_stiffness():
 
 
 def test_controllers_see_the_same_falls():
-    env = make_env(num_envs=3, env__episode_length_s=0.2, actuators__legs__model="sea")
+    env = make_env(num_envs=3, curriculum__steps=0, env__episode_length_s=0.2, actuators__legs__model="sea")
     a = evaluate_controller(env, DampController(5.0, 5.0), 3, seed=7)
-    env2 = make_env(num_envs=3, env__episode_length_s=0.2, actuators__legs__model="sea")
+    env2 = make_env(num_envs=3, curriculum__steps=0, env__episode_length_s=0.2, actuators__legs__model="sea")
     b = evaluate_controller(env2, FreezeController(80.0, 2.0, 60.0, 5.0), 3, seed=7)
     # identical until the actuators come back (at least 0.04 s)
     np.testing.assert_allclose(a.base_height[:, :4], b.base_height[:, :4], atol=1e-6)
@@ -117,7 +122,8 @@ def test_controllers_see_the_same_falls():
 def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
     out = tmp_path / "results"
     evaluate.main(["--controllers", "freeze,damp", "--episodes", "6", "--num_envs", "3", "--out", str(out),
-                   "--override", "env.env.episode_length_s=0.3", "--override", "env.sim.nthread=1"])
+                   "--override", "env.env.episode_length_s=0.3", "--override", "env.sim.nthread=1",
+                   "--override", "env.init_state.actuators_disabled_s=[0.04,0.1]"])
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary["controllers"]) == {"freeze", "damp"}
     assert summary["controllers"]["damp"]["episodes"] == 6
@@ -125,6 +131,105 @@ def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
     for name in ("base_impulse_hist", "base_acc", "joint_force", "recovery_profile", "mean_torque"):
         assert (out / "plots" / f"{name}.png").stat().st_size > 5000
     assert np.load(out / "episodes_damp.npz")["base_height"].shape == (6, 30)
-    assert "| recovery success rate |" in (out / "summary.md").read_text()
+    md = (out / "summary.md").read_text()
+    assert "| recovery success rate |" in md
+    assert "## Damage over the whole episode" in md and "## Damage over the controlled part" in md
+    assert "## Success per landing class" in md and "| side |" in md
+    for name in ("freeze", "damp"):
+        s = summary["controllers"][name]
+        whole, controlled = s["whole_episode"], s["controlled_part"]
+        assert whole["steps"] == 6 * 30 and 0 < controlled["steps"] < whole["steps"]
+        assert controlled["base_impulse_sum_mean_Ns"] <= whole["base_impulse_sum_mean_Ns"]
+        assert sum(c["episodes"] for c in s["landing"].values()) == 6
+    landings = {n: {c: v["episodes"] for c, v in s["landing"].items()} for n, s in summary["controllers"].items()}
+    assert landings["freeze"] == landings["damp"]  # the same falls: the same landings
+    assert (out / "plots" / "landing_success.png").stat().st_size > 5000
     with pytest.raises(ValueError, match="unknown controller"):
         evaluate.main(["--controllers", "policy,stiff", "--out", str(tmp_path / "x")])
+
+
+def _batch(active, impulse, acc, force, landing_gz, success):
+    impulse = np.array(impulse, float)
+    return EpisodeBatch(base_impulse=impulse, base_acc=np.array(acc, float), joint_force=np.array(force, float),
+                        base_height=np.full(impulse.shape, 0.5), active=np.array(active, bool),
+                        mean_abs_torque=np.ones((len(impulse), 18)), episode_return=np.zeros(len(impulse)),
+                        success=np.array(success, bool), landing_gravity_z=np.array(landing_gz, float),
+                        landing=landing.classify(np.array(landing_gz, float)))
+
+
+def test_controlled_part_figures_of_a_hand_built_batch():
+    # two episodes of 4 steps: the first impact (10 and 6 N s) with the actuators still off
+    b = _batch(active=[[0, 0, 1, 1], [0, 1, 1, 1]],
+               impulse=[[0.0, 10.0, 2.0, 0.01], [6.0, 1.0, 0.0, 3.0]],
+               acc=[[0.0, 100.0, 20.0, 1.0], [50.0, 5.0, 1.0, 2.0]],
+               force=[[100.0, 900.0, 300.0, 200.0], [800.0, 400.0, 100.0, 100.0]],
+               landing_gz=[0.9, -0.9], success=[False, True])
+    s = summarize(b)
+    whole, part = s["whole_episode"], s["controlled_part"]
+    assert (whole["steps"], part["steps"]) == (8, 5)
+    assert whole["base_impulse_sum_mean_Ns"] == pytest.approx((12.01 + 10.0) / 2)
+    assert part["base_impulse_sum_mean_Ns"] == pytest.approx((2.01 + 4.0) / 2)
+    assert (whole["base_impulse_steps_over_floor"], part["base_impulse_steps_over_floor"]) == (5, 3)
+    assert whole["peak_base_impulse_mean_Ns"] == pytest.approx(8.0)
+    assert part["peak_base_impulse_mean_Ns"] == pytest.approx(2.5)
+    assert part["peak_base_acc_mean_ms2"] == pytest.approx(12.5)  # (20 + 5) / 2
+    assert part["peak_base_acc_max_ms2"] == pytest.approx(20.0)
+    assert part["base_acc_mean_ms2"] == pytest.approx((20.0 + 1.0 + 5.0 + 1.0 + 2.0) / 5)
+    assert part["base_acc_p95_ms2"] == pytest.approx(np.percentile([20.0, 1.0, 5.0, 1.0, 2.0], 95))
+    assert whole["peak_joint_force_mean_N"] == pytest.approx(850.0)
+    assert part["peak_joint_force_mean_N"] == pytest.approx(350.0)  # (300 + 400) / 2
+    for key in ("base_impulse_sum_mean_Ns", "peak_base_impulse_mean_Ns", "base_acc_p95_ms2", "peak_joint_force_mean_N"):
+        assert part[key] < whole[key]
+    assert s["landing"] == {"belly": {"episodes": 1, "share": 0.5, "successes": 1, "success_rate": 1.0},
+                            "side": {"episodes": 0, "share": 0.0, "successes": 0, "success_rate": None},
+                            "back": {"episodes": 1, "share": 0.5, "successes": 0, "success_rate": 0.0}}
+    # an episode whose actuators never came back: no controlled step, landing "none"
+    s = summarize(_batch(active=[[0, 0]], impulse=[[5.0, 1.0]], acc=[[1.0, 1.0]], force=[[1.0, 1.0]],
+                         landing_gz=[np.nan], success=[False]))
+    assert s["controlled_part"]["steps"] == 0 and s["controlled_part"]["base_impulse_sum_mean_Ns"] == 0.0
+    assert s["controlled_part"]["peak_joint_force_mean_N"] is None
+    assert s["landing"]["none"]["episodes"] == 1
+
+
+def _fall(roll, disabled_s, height=0.3, seconds=0.1, controller=None):
+    """Two identical falls from a still base at roll (pitch 0), actuators off for disabled_s."""
+    env = make_env(num_envs=2, curriculum__steps=0, env__episode_length_s=seconds, actuators__legs__model="sea",
+                   init_state__roll_range=[roll, roll], init_state__pitch_range=[0.0, 0.0],
+                   init_state__base_height_range=[height, height], init_state__base_lin_vel_range=[0.0, 0.0],
+                   init_state__base_ang_vel_range=[0.0, 0.0], init_state__actuators_disabled_s=disabled_s)
+    return evaluate_controller(env, controller or ZeroActionController(), 2, seed=3)
+
+
+def test_landing_class_is_the_base_orientation_when_the_actuators_come_back():
+    back = _fall(math.pi, [0.04, 0.04])
+    assert back.active[:, :4].sum() == 0 and back.active[:, 4:].all()  # 0.04 s: 4 steps off
+    assert list(back.landing) == [landing.BACK] * 2 and (back.landing_gravity_z > 0.9).all()
+    belly = _fall(0.0, [0.04, 0.04])
+    assert list(belly.landing) == [landing.BELLY] * 2 and (belly.landing_gravity_z < -0.9).all()
+    side = _fall(math.pi / 2, [0.04, 0.04])
+    assert list(side.landing) == [landing.SIDE] * 2
+    # drives on from the first step: the landing is the start state
+    start = _fall(math.pi, [0.0, 0.0])
+    assert start.active.all() and list(start.landing) == [landing.BACK] * 2
+    assert start.landing_gravity_z == pytest.approx([1.0, 1.0], abs=1e-5)
+    # drives off for the whole episode: no landing
+    never = _fall(math.pi, [0.2, 0.2])
+    assert not never.active.any() and list(never.landing) == [landing.NONE] * 2
+
+
+def test_controlled_part_leaves_out_the_impact_with_the_drives_off():
+    # mostly upside down from 0.6 m, drives off for 0.6 s: the robot lands and rocks to rest with the
+    # drives off, then lies nearly still under damp for the last 0.2 s
+    b = _fall(2.5, [0.6, 0.6], height=0.6, seconds=0.8, controller=DampController(5.0, 5.0))
+    s = summarize(b)
+    whole, part = s["whole_episode"], s["controlled_part"]
+    assert (whole["steps"], part["steps"]) == (2 * 80, 2 * 20)
+    assert part["base_impulse_sum_mean_Ns"] == pytest.approx(float(b.base_impulse[:, 60:].sum(axis=1).mean()))
+    assert whole["base_impulse_sum_mean_Ns"] == pytest.approx(float(b.base_impulse.sum(axis=1).mean()))
+    assert part["base_impulse_sum_mean_Ns"] < whole["base_impulse_sum_mean_Ns"]
+    impact = b.base_impulse[:, :60].max(axis=1)
+    assert (impact > 3.0).all()  # the landing's hit, with the drives off ...
+    assert whole["peak_base_impulse_mean_Ns"] == pytest.approx(float(impact.mean()))
+    assert part["peak_base_impulse_mean_Ns"] < 0.5 * whole["peak_base_impulse_mean_Ns"]  # ... is left out
+    assert part["peak_base_acc_mean_ms2"] < 0.1 * whole["peak_base_acc_mean_ms2"]
+    assert part["peak_joint_force_mean_N"] < whole["peak_joint_force_mean_N"]

@@ -62,10 +62,9 @@ def test_default_stance_held_by_pd_stays_up(model):
     target = torch.tensor(alma.default_joint_pos(), dtype=torch.float64)[None]
     heights = []
     for _ in range(400):  # 2 s
-        sim.step(pd.compute(target, sim.state.joint_pos, sim.state.joint_vel))
+        assert not sim.step(pd.compute(target, sim.state.joint_pos, sim.state.joint_vel)).any()
         heights.append(float(sim.state.base_pos[0, 2]))
     assert min(heights[200:]) > 0.5 and max(heights[200:]) < 0.6
-    assert sim.unstable_count == 0
 
 
 def test_limp_robot_collapses_and_rests_on_the_floor(model):

@@ -64,7 +64,6 @@ def test_injected_nan_is_flagged_for_that_env_only(model):
     sim._qvel[2, 8] = np.nan
     unstable = sim.step(torch.zeros(4, 18))
     assert unstable.tolist() == [False, False, True, False]
-    assert sim.unstable_count == 1
     sim.reset(torch.tensor([2]))
     assert not sim.step(torch.zeros(4, 18)).any()
     assert torch.isfinite(sim.state.joint_vel).all()

@@ -1,11 +1,11 @@
-"""The training recipe's machinery: critic scale, curricula in checkpoints, exact resume state, in-training evaluation."""
+"""The training recipe's machinery: critic scale, curricula and resume state in checkpoints, in-training evaluation."""
 
 import torch
 
 import legged_fall.tasks  # noqa: F401
 from legged_fall.configs.base_config import to_dict
 from legged_fall.registry import make_cfgs, make_env
-from legged_fall.scripts import train
+from legged_fall.scripts import learning_curve, train
 from legged_fall.training import make_evaluator, rsl_rl_cfg
 from rsl_rl_ext.runner import FallRunner
 from rsl_rl_ext.value_error import EpisodeValueError
@@ -81,3 +81,15 @@ def test_in_training_evaluation_scores_mean_actions_on_fixed_falls():
     with torch.no_grad():
         policy.distribution.std_param.fill_(5.0)
     assert evaluate(policy) == first
+
+
+def test_learning_curve_of_a_run_with_evaluations(tmp_path):
+    overrides = [o for o in SHORT if "eval_episodes" not in o] + ["train.runner.eval_episodes=4",
+                                                                  "train.runner.save_interval=1"]
+    run = train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "2",
+                      *[a for o in overrides for a in ("--override", o)]])
+    out = learning_curve.main(["--run", str(run), "--out", str(tmp_path / "curve")])
+    rows = (out / "learning_curve.csv").read_text().splitlines()
+    assert rows[0] == "iteration,env_steps,hours,success_rate,final_base_height,return"
+    assert [r.split(",")[:2] for r in rows[1:]] == [["0", str(16 * 20)], ["1", str(2 * 16 * 20)]]
+    assert (out / "learning_curve.png").stat().st_size > 10_000

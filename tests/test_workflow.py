@@ -1,12 +1,19 @@
 """The train / resume / play / export workflow end to end, and its error messages."""
 
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
 import pytest
 import torch
 
-from legged_fall.scripts import play, train
+from legged_fall.scripts import evaluate, play, train
+from legged_fall.utils import runs
 from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
 
-SMALL = ["--num_envs", "8", "--override", "env.sim.nthread=1", "--override", "train.runner.num_steps_per_env=8"]
+SMALL = ["--num_envs", "8", "--override", "env.sim.nthread=1", "--override", "train.runner.num_steps_per_env=8",
+         "--override", "train.runner.eval_episodes=0"]
 
 
 @pytest.fixture(scope="module")
@@ -69,6 +76,77 @@ def test_checkpoint_errors(trained, tmp_path):
         play.main(["--task=alma_rest", "--logs_dir", str(logs)])
     with pytest.raises(CheckpointError, match="does not exist"):
         play.main(["--task=alma_recover", "--logs_dir", str(logs), "--load_run", "no_such_run"])
+
+
+def test_checkpoint_flag_takes_an_iteration_or_a_file(tmp_path):
+    assert runs.checkpoint_arg("-1") == -1 and runs.checkpoint_arg("12") == 12
+    assert runs.checkpoint_arg("some/where/policy.pt") == Path("some/where/policy.pt")  # need not exist yet
+    (tmp_path / "weights").write_bytes(b"")
+    assert runs.checkpoint_arg(str(tmp_path / "weights")) == tmp_path / "weights"  # an existing file
+    with pytest.raises(SystemExit):
+        play.main(["--checkpoint", "latest"])
+    with pytest.raises(CheckpointError, match="pass one of them"):
+        play.main(["--checkpoint", str(tmp_path / "x.pt"), "--load_run", "some_run"])
+
+
+def test_play_and_evaluate_take_a_checkpoint_file(trained, tmp_path, capsys, monkeypatch):
+    logs, run = trained
+    ckpt = tmp_path / "elsewhere" / "my_policy.pt"  # outside any run folder
+    ckpt.parent.mkdir()
+    shutil.copy(f"{run}/model_1.pt", ckpt)
+    no_runs = tmp_path / "logs"
+    play.main(["--checkpoint", str(ckpt), "--logs_dir", str(no_runs), "--num_envs", "2",
+               "--override", "env.env.episode_length_s=0.2"])
+    out = capsys.readouterr().out
+    assert f"loaded {ckpt}" in out and "shipped" not in out
+    assert out.count("final base height") == 2
+    assert (ckpt.parent / "exported" / "policy.onnx").is_file()
+
+    reads = []
+    load = torch.load
+    monkeypatch.setattr(torch, "load", lambda f, *a, **k: (reads.append(str(f)), load(f, *a, **k))[1])
+    results = tmp_path / "results"
+    evaluate.main(["--controllers", "policy,damp", "--checkpoint", str(ckpt), "--episodes", "2", "--num_envs", "2",
+                   "--out", str(results), "--override", "env.env.episode_length_s=0.3"])
+    assert reads.count(str(ckpt)) == 1  # one read of the checkpoint for everything
+    # the override reaches every controller's env: the same falls, the same horizon
+    assert np.load(results / "episodes_policy.npz")["base_height"].shape == (2, 30)
+    assert np.load(results / "episodes_damp.npz")["base_height"].shape == (2, 30)
+    summary = json.loads((results / "summary.json").read_text())
+    assert summary["meta"]["checkpoint"] == str(ckpt) and not summary["meta"]["shipped_policy"]
+    steps = {n: c["whole_episode"]["steps"] for n, c in summary["controllers"].items()}
+    assert steps == {"policy": 60, "damp": 60}
+    landings = {n: {k: v["episodes"] for k, v in c["landing"].items()} for n, c in summary["controllers"].items()}
+    assert landings["policy"] == landings["damp"]  # identical falls until the drives come back
+
+
+def test_the_shipped_policy_is_the_fallback_and_says_so(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(runs, "SHIPPED_POLICIES_DIR", tmp_path / "policies")
+    no_runs = tmp_path / "logs"
+    with pytest.raises(CheckpointError, match=r"no shipped policy at .*model\.pt: train one \(python "
+                                              r"legged_fall/scripts/train\.py --task=alma_recover\) or pass "
+                                              r"--checkpoint <path to a \.pt file>"):
+        play.main(["--logs_dir", str(no_runs)])
+    # the shipped checkpoint: a 1-iteration tiny training's
+    trained = train.main(["--task=alma_recover", "--max_iterations", "1", "--logs_dir", str(tmp_path / "train"),
+                          "--override", "train.runner.eval_episodes=0", *SMALL])
+    shipped = tmp_path / "policies" / "alma_recover" / "model.pt"
+    shipped.parent.mkdir(parents=True)
+    shutil.copy(f"{trained}/model_0.pt", shipped)
+    capsys.readouterr()
+    play.main(["--logs_dir", str(no_runs), "--num_envs", "2", "--override", "env.env.episode_length_s=0.2"])
+    out = capsys.readouterr().out
+    assert f"no run of 'alma_recover' in {no_runs}: using the shipped policy {shipped}" in out
+    assert f"loaded {shipped}" in out and out.count("final base height") == 2
+    # its outputs go to the logs, not into the shipped folder
+    assert (no_runs / "alma_recover" / "shipped_policy" / "exported" / "policy.pt").is_file()
+    assert sorted(p.name for p in shipped.parent.iterdir()) == ["model.pt"]
+    evaluate.main(["--controllers", "policy", "--logs_dir", str(no_runs), "--episodes", "2", "--num_envs", "2",
+                   "--override", "env.env.episode_length_s=0.2"])
+    assert "using the shipped policy" in capsys.readouterr().out
+    (summary,) = (no_runs / "alma_recover" / "shipped_policy" / "evaluation").glob("*_model/summary.json")
+    meta = json.loads(summary.read_text())["meta"]
+    assert meta["checkpoint"] == str(shipped) and meta["shipped_policy"]
 
 
 def test_bad_task_or_key_fails_before_anything_is_written(tmp_path):

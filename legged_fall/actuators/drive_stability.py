@@ -67,12 +67,8 @@ class StabilityPenalty:
 
     inertia_range: tuple[float, float] = (0.012, 1.0)  # kg m^2
     num_inertias: int = 8
-    # A link must decay at least as fast as under the drive's steady-state velocity gain (4.7 Nm s/rad,
-    # robot facts): exp(-gain dt / 2 I) per step, 0.988 at 1 kg m^2; never slower than max_radius per step.
-    velocity_gain: float = 4.7
+    # 0.99 per 5 ms step = decay faster than 2 /s; a PD of 85 / 4.7 on 1 kg m^2 decays at 2.35 /s
     max_radius: float = 0.99
-    # light links may ring this much (a PD bound of exp(-gain dt / 2 I) is far below what the SEA does there)
-    min_radius: float = 0.9
     weight: float = 10.0
     points: int = 32  # operating points per evaluation: zero input plus rows of the batch
     every: int = 4  # minibatches between evaluations (each costs ~4 plain ones)
@@ -81,14 +77,8 @@ class StabilityPenalty:
         low, high = self.inertia_range
         return torch.exp(torch.linspace(math.log(low), math.log(high), self.num_inertias))
 
-    def bound(self, inertias: torch.Tensor, dt: float) -> torch.Tensor:
-        """Largest allowed closed-loop spectral radius per inertia."""
-        damped = torch.exp(-self.velocity_gain * dt / (2.0 * inertias.double()))
-        return damped.clamp(min=self.min_radius, max=self.max_radius)
-
     def __call__(self, model: torch.nn.Module, batch: torch.Tensor, lags: tuple[int, ...], dt: float) -> torch.Tensor:
         """Weighted mean squared excess radius at zero input and the first rows of batch."""
         points = torch.cat([torch.zeros_like(batch[:1]), batch[: self.points - 1]])
-        inertias = self.inertias()
-        radius = spectral_radius(model, points, inertias, lags, dt, create_graph=True)
-        return self.weight * torch.relu(radius - self.bound(inertias, dt)).square().mean()
+        radius = spectral_radius(model, points, self.inertias(), lags, dt, create_graph=True)
+        return self.weight * torch.relu(radius - self.max_radius).square().mean()

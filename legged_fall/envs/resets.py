@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import torch
 
-from legged_fall.utils.math import quat_from_euler_xyz
+from legged_fall.utils.math import quat_from_euler_xyz, uniform
 
 
 @dataclass
@@ -28,29 +28,24 @@ class FallStates:
         self.disabled_steps[mask] = 0
 
 
-def _uniform(bounds, shape, generator: torch.Generator, device) -> torch.Tensor:
-    lo, hi = bounds
-    return lo + (hi - lo) * torch.rand(shape, generator=generator, device=device)
-
-
 def sample_fall_states(cfg, n: int, default_joint_pos: torch.Tensor, joint_limits: torch.Tensor,
                        policy_dt: float, generator: torch.Generator) -> FallStates:
     """Draw n falls from the init_state config (ranges in its units); joint_limits is (J, 2)."""
     device = default_joint_pos.device
     num_joints = default_joint_pos.shape[-1]
     qpos = torch.zeros(n, 7 + num_joints, device=device)
-    qpos[:, 2] = _uniform(cfg.base_height_range, n, generator, device)
+    qpos[:, 2] = uniform(cfg.base_height_range, n, generator, device)
     qpos[:, 3:7] = quat_from_euler_xyz(
-        _uniform(cfg.roll_range, n, generator, device),
-        _uniform(cfg.pitch_range, n, generator, device),
-        _uniform(cfg.yaw_range, n, generator, device),
+        uniform(cfg.roll_range, n, generator, device),
+        uniform(cfg.pitch_range, n, generator, device),
+        uniform(cfg.yaw_range, n, generator, device),
     )
-    noise = _uniform((-cfg.joint_pos_noise, cfg.joint_pos_noise), (n, num_joints), generator, device)
+    noise = uniform((-cfg.joint_pos_noise, cfg.joint_pos_noise), (n, num_joints), generator, device)
     qpos[:, 7:] = torch.clamp(default_joint_pos + noise, joint_limits[:, 0], joint_limits[:, 1])
     qvel = torch.zeros(n, 6 + num_joints, device=device)
-    qvel[:, 0:3] = _uniform(cfg.base_lin_vel_range, (n, 3), generator, device)
-    qvel[:, 3:6] = _uniform(cfg.base_ang_vel_range, (n, 3), generator, device)
-    qvel[:, 6:] = _uniform(cfg.joint_vel_range, (n, num_joints), generator, device)
-    disabled_s = _uniform(cfg.actuators_disabled_s, n, generator, device)
+    qvel[:, 0:3] = uniform(cfg.base_lin_vel_range, (n, 3), generator, device)
+    qvel[:, 3:6] = uniform(cfg.base_ang_vel_range, (n, 3), generator, device)
+    qvel[:, 6:] = uniform(cfg.joint_vel_range, (n, num_joints), generator, device)
+    disabled_s = uniform(cfg.actuators_disabled_s, n, generator, device)
     disabled_steps = torch.round(disabled_s / policy_dt).long()
     return FallStates(qpos, qvel, disabled_steps)

@@ -26,7 +26,7 @@ from legged_fall.evaluation.metrics import summarize
 from legged_fall.evaluation.plots import plot_all
 from legged_fall.evaluation.report import write_report
 from legged_fall.evaluation.run import evaluate_controller
-from legged_fall.playback import checkpoint_path, env_cfg_from_checkpoint, load_policy
+from legged_fall.playback import CheckpointChoice, env_cfg_from_checkpoint, policy_from_checkpoint, resolve_checkpoint
 from legged_fall.registry import get_task, make_env
 from rsl_rl_ext.checkpoint import read_checkpoint
 
@@ -38,27 +38,30 @@ def evaluate(args: argparse.Namespace) -> Path:
     unknown = [c for c in names if c not in CONTROLLERS]
     if unknown or not names:
         raise ValueError(f"unknown controller(s) {unknown}; choose from {', '.join(CONTROLLERS)}")
-    ckpt = None
+    choice = data = None
     if "policy" in names:
-        ckpt = checkpoint_path(args.task, args.load_run, args.checkpoint, args.experiment_name, args.logs_dir)
-        env_cfg = env_cfg_from_checkpoint(args.task, read_checkpoint(ckpt, args.task)["infos"], args.override)
+        choice = resolve_checkpoint(args.task, args.load_run, args.checkpoint, args.experiment_name, args.logs_dir)
+        data = read_checkpoint(choice.path, args.task)  # the only read of the checkpoint
+        env_cfg = env_cfg_from_checkpoint(args.task, data["infos"], args.override)
     else:
         env_cfg = get_task(args.task).env_cfg_class()
         apply_overrides({"env": env_cfg}, args.override)
+    # the one resolved config every controller's env is built from: the same falls, horizon and models
     env_cfg.env.num_envs = min(args.num_envs, args.episodes)
     env_cfg.observations.noise.enabled = False
-    out = Path(args.out) if args.out else _default_out(args, ckpt)
+    env_cfg.curriculum.steps = 0  # the paper's task: no training aids
+    ckpt = choice.path if choice else None
+    out = Path(args.out) if args.out else _default_out(args, choice)
 
     def build(name: str) -> tuple[object, Controller]:
+        cfg = copy.deepcopy(env_cfg)
         if name == "policy":
-            loaded = load_policy(args.task, ckpt, num_envs=env_cfg.env.num_envs, device=args.device,
-                                 overrides=_env_overrides(env_cfg))
+            loaded = policy_from_checkpoint(args.task, data, cfg, ckpt, device=args.device)
             return loaded.env, PolicyController(loaded.policy)
-        b = env_cfg.baselines
-        baseline_cfg = copy.deepcopy(env_cfg)
+        b = cfg.baselines
         if name in ("freeze", "damp"):
-            baseline_cfg.actuators.legs.model = b.leg_actuator_model
-        env = make_env(args.task, baseline_cfg, device=args.device)
+            cfg.actuators.legs.model = b.leg_actuator_model
+        env = make_env(args.task, cfg, device=args.device)
         if name == "freeze":
             return env, FreezeController(b.freeze.leg_kp, b.freeze.leg_kd, b.freeze.arm_kp, b.freeze.arm_kd)
         if name == "damp":
@@ -81,6 +84,7 @@ def evaluate(args: argparse.Namespace) -> Path:
     for name, batch in results.items():
         batch.save(out / f"episodes_{name}.npz")
     meta = {"task": args.task, "episodes": args.episodes, "seed": args.seed, "checkpoint": str(ckpt) if ckpt else None,
+            "shipped_policy": bool(choice and choice.shipped),
             "seconds": round(elapsed, 1), "command": "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
             "env_cfg": to_dict(env_cfg)}
     json_path, md_path = write_report(summaries, meta, out)
@@ -90,14 +94,9 @@ def evaluate(args: argparse.Namespace) -> Path:
     return out
 
 
-def _env_overrides(env_cfg) -> list[str]:
-    """The evaluation's own env settings as overrides for the policy's rebuilt env."""
-    return [f"env.env.num_envs={env_cfg.env.num_envs}"]
-
-
-def _default_out(args: argparse.Namespace, ckpt: Path | None) -> Path:
+def _default_out(args: argparse.Namespace, choice: CheckpointChoice | None) -> Path:
     stamp = datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
-    if ckpt is not None:
-        return ckpt.parent / "evaluation" / f"{stamp}_{ckpt.stem}"
+    if choice is not None:
+        return choice.out_dir / "evaluation" / f"{stamp}_{choice.path.stem}"
     root = Path(args.logs_dir) if args.logs_dir else LOGS_DIR
     return root / "evaluation" / f"{stamp}_{args.task}"

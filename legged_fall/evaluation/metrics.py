@@ -7,7 +7,13 @@ from dataclasses import dataclass, fields
 import numpy as np
 import torch
 
+from legged_fall.evaluation import landing
+
 IMPULSE_FLOOR = 0.05  # N s; base impulses below this are not expected to damage the base (paper)
+
+# the parts of an episode the damage figures are computed over: (name in summary.json, heading)
+PARTS = (("whole_episode", "whole episode"),
+         ("controlled_part", "controlled part (the steps after the actuators come back)"))
 
 
 @dataclass
@@ -22,6 +28,8 @@ class EpisodeBatch:
     mean_abs_torque: np.ndarray  # (episodes, joints) Nm, over the steps with the actuators enabled
     episode_return: np.ndarray  # (episodes,) undiscounted sum of the task's rewards
     success: np.ndarray  # (episodes,) bool
+    landing_gravity_z: np.ndarray  # (episodes,) projected gravity z when the actuators came back (NaN: never)
+    landing: np.ndarray  # (episodes,) int8 landing class of landing_gravity_z (landing.BELLY, SIDE, BACK, NONE)
 
     @staticmethod
     def concatenate(batches: list[EpisodeBatch]) -> EpisodeBatch:
@@ -33,7 +41,10 @@ class EpisodeBatch:
 
 
 class Recorder:
-    """Collects the per-step quantities of env while every env runs one episode from a common start."""
+    """Collects the per-step quantities of env while every env runs one episode from a common start.
+
+    Create it right after env.reset(), before the first env.step.
+    """
 
     def __init__(self, env) -> None:
         self.env = env
@@ -43,13 +54,33 @@ class Recorder:
         self.active_steps = torch.zeros(env.num_envs, device=env.device)
         self.episode_return = torch.zeros(env.num_envs, device=env.device)
         self.success = None
+        # the episodes' disabled periods (at the horizon the env has already reset to the next episode's)
+        self.disabled_steps = env.disabled_steps.clone()
+        self.base_mass = env.masses[:, 0].clone()  # this episode's randomised base mass
+        self.steps = 0  # policy steps recorded
+        self.landing_gz = torch.full((env.num_envs,), float("nan"), device=env.device)
+        self.landed = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
+        self._record_landing(None)
+
+    def _record_landing(self, ended: torch.Tensor | None) -> None:
+        """Keep the base orientation of the envs whose drives act from the coming step on, for the first time.
+
+        At the start (self.steps = 0) these are the episodes with the actuators on from step 0.
+        """
+        env = self.env
+        onset = (self.disabled_steps == self.steps) & ~self.landed
+        if ended is not None:
+            onset[ended] = False  # already reset: the state would be the next episode's start
+        self.landing_gz[onset] = env.projected_gravity[onset, 2]
+        self.landed |= onset
 
     def record(self, reward: torch.Tensor, extras: dict) -> None:
         """Call after each env.step; reads the step's quantities before the env's own reset runs over them."""
         env = self.env
-        active = env.actuators_enabled_last_step | (env.episode_length_buf == 0)  # a reset env ended its episode
+        active = self.steps >= self.disabled_steps  # whether the drives acted in the step just taken
+        self.steps += 1
         self.rows["base_impulse"].append(env.last_base_impulse.clone())
-        self.rows["base_acc"].append(env.net_force[:, 0].norm(dim=-1) / env.masses[:, 0])
+        self.rows["base_acc"].append(env.net_force[:, 0].norm(dim=-1) / self.base_mass)
         self.rows["joint_force"].append(env.peak_joint_force.max(dim=-1).values)
         height = env.base_height.clone()
         end = extras.get("episode_end")
@@ -58,6 +89,7 @@ class Recorder:
             if self.success is None:
                 self.success = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
             self.success[end["env_ids"]] = end["success"]
+        self._record_landing(None if end is None else end["env_ids"])
         self.rows["base_height"].append(height)
         self.rows["active"].append(active)
         self.abs_torque += env.torques.abs() * active.unsqueeze(-1)
@@ -68,34 +100,81 @@ class Recorder:
         series = {k: torch.stack(v, dim=1).cpu().numpy() for k, v in self.rows.items()}
         mean_torque = (self.abs_torque / self.active_steps.clamp(min=1).unsqueeze(-1)).cpu().numpy()
         success = np.zeros(self.env.num_envs, bool) if self.success is None else self.success.cpu().numpy()
+        gz = self.landing_gz.cpu().numpy()
         return EpisodeBatch(**series, mean_abs_torque=mean_torque, episode_return=self.episode_return.cpu().numpy(),
-                            success=success)
+                            success=success, landing_gravity_z=gz, landing=landing.classify(gz))
+
+
+def _mean(values: np.ndarray) -> float | None:
+    values = values[~np.isnan(values)]
+    return float(values.mean()) if values.size else None
+
+
+def _percentile(values: np.ndarray, q: float) -> float | None:
+    values = values[~np.isnan(values)]
+    return float(np.percentile(values, q)) if values.size else None
+
+
+def _max(values: np.ndarray) -> float | None:
+    values = values[~np.isnan(values)]
+    return float(values.max()) if values.size else None
+
+
+def _peaks(x: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(episodes,) largest x over the masked steps; NaN for an episode without any."""
+    peak = np.where(mask, x, -np.inf).max(axis=1)
+    return np.where(mask.any(axis=1), peak, np.nan)
+
+
+def damage_figures(b: EpisodeBatch, mask: np.ndarray) -> dict:
+    """The paper's damage figures over the (episode, step) samples in mask.
+
+    Per-episode figures (peaks, sums) are taken over each episode's masked steps; an episode without any
+    masked step counts 0 in the impulse sum and is left out of the other per-episode figures. A figure with
+    no sample at all is None.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    impulse = b.base_impulse[mask]
+    hits = impulse[impulse >= IMPULSE_FLOOR]
+    acc = b.base_acc[mask]
+    peak_impulse = _peaks(b.base_impulse, mask)
+    peak_acc = _peaks(b.base_acc, mask)
+    peak_force = _peaks(b.joint_force, mask)
+    rows = mask.any(axis=1)
+    force = np.where(mask, b.joint_force, np.nan)[rows]
+    p95_force = np.nanpercentile(force, 95, axis=1) if rows.any() else np.array([])
+    cols = mask.any(axis=0)
+    acc_t = np.where(mask, b.base_acc, np.nan)[:, cols]
+    p95_acc_t = np.nanpercentile(acc_t, 95, axis=0) if cols.any() else np.array([])
+    return {
+        "steps": int(mask.sum()),
+        "base_impulse_sum_mean_Ns": float(np.where(mask, b.base_impulse, 0.0).sum(axis=1).mean()),
+        "base_impulse_steps_over_floor": int(hits.size),
+        "base_impulse_over_floor_mean_Ns": float(hits.mean()) if hits.size else 0.0,
+        "peak_base_impulse_mean_Ns": _mean(peak_impulse),
+        "peak_base_impulse_p95_Ns": _percentile(peak_impulse, 95),
+        "base_acc_mean_ms2": _mean(acc),
+        "base_acc_p95_ms2": _percentile(acc, 95),
+        "base_acc_p95_peak_over_time_ms2": _max(p95_acc_t),
+        "peak_base_acc_mean_ms2": _mean(peak_acc),
+        "peak_base_acc_max_ms2": _max(peak_acc),
+        "peak_joint_force_mean_N": _mean(peak_force),
+        "peak_joint_force_p95_N": _percentile(peak_force, 95),
+        "joint_force_p95_in_fall_mean_N": _mean(p95_force),
+    }
 
 
 def summarize(b: EpisodeBatch) -> dict:
-    """The paper's figures of one controller."""
-    hits = b.base_impulse[b.base_impulse >= IMPULSE_FLOOR]
-    peak_impulse = b.base_impulse.max(axis=1)
-    peak_acc = b.base_acc.max(axis=1)
-    peak_force = b.joint_force.max(axis=1)
-    p95_force = np.percentile(b.joint_force, 95, axis=1)
-    p95_acc_t = np.percentile(b.base_acc, 95, axis=0)
+    """The paper's figures of one controller: outcome, damage over the whole episode and over its controlled
+    part, and success per landing class."""
+    masks = {"whole_episode": np.ones_like(b.active, dtype=bool), "controlled_part": b.active.astype(bool)}
     return {
         "episodes": int(len(b.success)),
         "success_rate": float(b.success.mean()),
         "episode_return_mean": float(b.episode_return.mean()),
-        "base_impulse_steps_over_floor": int(hits.size),
-        "base_impulse_over_floor_mean_Ns": float(hits.mean()) if hits.size else 0.0,
-        "peak_base_impulse_mean_Ns": float(peak_impulse.mean()),
-        "peak_base_impulse_p95_Ns": float(np.percentile(peak_impulse, 95)),
-        "base_acc_mean_ms2": float(b.base_acc.mean()),
-        "base_acc_p95_peak_over_time_ms2": float(p95_acc_t.max()),
-        "peak_base_acc_mean_ms2": float(peak_acc.mean()),
-        "peak_base_acc_max_ms2": float(peak_acc.max()),
-        "peak_joint_force_mean_N": float(peak_force.mean()),
-        "peak_joint_force_p95_N": float(np.percentile(peak_force, 95)),
-        "joint_force_p95_in_fall_mean_N": float(p95_force.mean()),
         "mean_abs_torque_Nm": b.mean_abs_torque.mean(axis=0).round(3).tolist(),
         "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, :12].mean()),
         "final_base_height_mean_m": float(b.base_height[:, -1].mean()),
+        **{part: damage_figures(b, masks[part]) for part, _ in PARTS},
+        "landing": landing.success_by_landing(b.landing, b.success),
     }

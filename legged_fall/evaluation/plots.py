@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from legged_fall.evaluation import landing  # noqa: E402
 from legged_fall.evaluation.metrics import IMPULSE_FLOOR, EpisodeBatch  # noqa: E402
 from resources.robots import alma  # noqa: E402
 
@@ -18,15 +19,21 @@ def plot_all(results: dict[str, EpisodeBatch], dt: float, out: Path) -> list[Pat
     out.mkdir(parents=True, exist_ok=True)
     paths = []
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    hits = {k: b.base_impulse[b.base_impulse >= IMPULSE_FLOOR] for k, b in results.items()}
-    top = max((h.max() for h in hits.values() if h.size), default=1.0)
-    bins = np.linspace(IMPULSE_FLOOR, top, 40)
-    for name, h in hits.items():
-        ax.hist(h, bins=bins, histtype="step", linewidth=1.5, label=f"{name} ({h.size} steps)")
-    ax.set(xlabel="base contact impulse per step (N s)", ylabel="steps", yscale="log",
-           title=f"Base contact impulse (steps >= {IMPULSE_FLOOR} N s)")
-    ax.legend()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    parts = {"whole episode": lambda b: np.ones_like(b.active, dtype=bool),
+             "controlled part (actuators back)": lambda b: b.active.astype(bool)}
+    all_hits = [b.base_impulse[b.base_impulse >= IMPULSE_FLOOR] for b in results.values()]
+    top = max((h.max() for h in all_hits if h.size), default=1.0)
+    bins = np.linspace(IMPULSE_FLOOR, max(top, 2 * IMPULSE_FLOOR), 40)
+    scale = "log" if any(h.size for h in all_hits) else "linear"  # the controlled part's are a subset
+    for ax, (part, mask) in zip(axes, parts.items()):
+        for name, b in results.items():
+            x = b.base_impulse[mask(b)]
+            h = x[x >= IMPULSE_FLOOR]
+            ax.hist(h, bins=bins, histtype="step", linewidth=1.5, label=f"{name} ({h.size} steps)")
+        ax.set(xlabel="base contact impulse per step (N s)", yscale=scale, title=part)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel(f"steps with base impulse >= {IMPULSE_FLOOR} N s")
     paths.append(_save(fig, out / "base_impulse_hist.png"))
 
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -65,6 +72,19 @@ def plot_all(results: dict[str, EpisodeBatch], dt: float, out: Path) -> list[Pat
     ax.set(ylabel="mean |torque| (Nm)", title="Mean drive torque per joint (actuators enabled)")
     ax.legend()
     paths.append(_save(fig, out / "mean_torque.png"))
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    classes = [c for c in landing.CLASSES if any((b.landing == c).any() for b in results.values())]
+    if classes:
+        x = np.arange(len(classes))
+        for i, (name, b) in enumerate(results.items()):
+            rates = [b.success[b.landing == c].mean() if (b.landing == c).any() else 0.0 for c in classes]
+            ax.bar(x + i * width, rates, width, label=name)
+        counts = [int((next(iter(results.values())).landing == c).sum()) for c in classes]
+        ax.set_xticks(x + 0.4 - width / 2, [f"{landing.NAMES[c]} ({n})" for c, n in zip(classes, counts)])
+        ax.legend()
+    ax.set(ylim=(0, 1), ylabel="success rate", title="Success per landing class (episodes)")
+    paths.append(_save(fig, out / "landing_success.png"))
     return paths
 
 

@@ -1,37 +1,77 @@
-"""The evaluation's JSON summary and markdown comparison table."""
+"""The evaluation's JSON summary and markdown comparison tables."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-ROWS = [
+from legged_fall.evaluation import landing
+from legged_fall.evaluation.metrics import PARTS
+
+OUTCOME_ROWS = [
     ("success_rate", "recovery success rate", "{:.3f}"),
     ("episode_return_mean", "episode return, mean", "{:.1f}"),
+    ("mean_abs_leg_torque_Nm", "mean |torque| over the leg drives (Nm)", "{:.2f}"),
+    ("final_base_height_mean_m", "final base height, mean (m)", "{:.3f}"),
+]
+
+DAMAGE_ROWS = [
+    ("steps", "env steps in this part", "{:d}"),
+    ("base_impulse_sum_mean_Ns", "base contact impulse per episode, sum, mean (N s)", "{:.2f}"),
     ("base_impulse_steps_over_floor", "steps with base impulse >= 0.05 N s", "{:d}"),
+    ("base_impulse_over_floor_mean_Ns", "base impulse of those steps, mean (N s)", "{:.3f}"),
     ("peak_base_impulse_mean_Ns", "peak base impulse per episode, mean (N s)", "{:.2f}"),
     ("peak_base_impulse_p95_Ns", "peak base impulse per episode, p95 (N s)", "{:.2f}"),
     ("base_acc_mean_ms2", "base acceleration, mean (m/s^2)", "{:.2f}"),
+    ("base_acc_p95_ms2", "base acceleration, p95 over all steps (m/s^2)", "{:.1f}"),
     ("base_acc_p95_peak_over_time_ms2", "base acceleration, max over time of the p95 (m/s^2)", "{:.1f}"),
     ("peak_base_acc_mean_ms2", "peak base acceleration per episode, mean (m/s^2)", "{:.1f}"),
     ("peak_joint_force_mean_N", "peak joint internal force per episode, mean (N)", "{:.0f}"),
     ("peak_joint_force_p95_N", "peak joint internal force per episode, p95 (N)", "{:.0f}"),
     ("joint_force_p95_in_fall_mean_N", "p95 of joint internal force in an episode, mean (N)", "{:.0f}"),
-    ("mean_abs_leg_torque_Nm", "mean |torque| over the leg drives (Nm)", "{:.2f}"),
-    ("final_base_height_mean_m", "final base height, mean (m)", "{:.3f}"),
 ]
+
+
+def _cell(fmt: str, value) -> str:
+    return "n/a" if value is None else fmt.format(value)
+
+
+def _table(names: list[str], rows: list[tuple[str, str, str]], get) -> list[str]:
+    lines = ["| metric | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for key, label, fmt in rows:
+        lines.append(f"| {label} | " + " | ".join(_cell(fmt, get(n).get(key)) for n in names) + " |")
+    return lines
+
+
+def _landing_cell(entry: dict | None) -> str:
+    if not entry or not entry["episodes"]:
+        return "-"
+    return f"{entry['successes']}/{entry['episodes']} ({entry['success_rate']:.3f})"
 
 
 def write_report(summaries: dict[str, dict], meta: dict, out: Path) -> tuple[Path, Path]:
     out.mkdir(parents=True, exist_ok=True)
     json_path = out / "summary.json"
+    meta = {**meta, "landing_classes": landing.DESCRIPTION,
+            "parts": {key: heading for key, heading in PARTS}}
     json_path.write_text(json.dumps({"meta": meta, "controllers": summaries}, indent=2))
     names = list(summaries)
     lines = [f"# Evaluation of {meta['task']}: {meta['episodes']} episodes per controller", "",
-             f"Command: `{meta['command']}`", "",
-             "| metric | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
-    for key, label, fmt in ROWS:
-        lines.append(f"| {label} | " + " | ".join(fmt.format(summaries[n][key]) for n in names) + " |")
+             f"Command: `{meta['command']}`", ""]
+    if meta.get("checkpoint"):
+        lines += [f"Checkpoint: `{meta['checkpoint']}`", ""]
+    lines += ["## Outcome", ""] + _table(names, OUTCOME_ROWS, lambda n: summaries[n]) + [""]
+    for key, heading in PARTS:
+        lines += [f"## Damage over the {heading}", ""]
+        lines += _table(names, DAMAGE_ROWS, lambda n, key=key: summaries[n][key]) + [""]
+    lines += ["## Success per landing class", "",
+              f"Landing: the {landing.DESCRIPTION}. Cells: successes/episodes (rate).", "",
+              "| landing | share | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
+    classes = list(dict.fromkeys(c for n in names for c in summaries[n]["landing"]))
+    for c in classes:
+        share = next((summaries[n]["landing"][c]["share"] for n in names if c in summaries[n]["landing"]), 0.0)
+        lines.append(f"| {c} | {share:.3f} | " + " | ".join(_landing_cell(summaries[n]["landing"].get(c))
+                                                           for n in names) + " |")
     md_path = out / "summary.md"
     md_path.write_text("\n".join(lines) + "\n")
     return json_path, md_path

@@ -1,6 +1,10 @@
 """The paper's fall-damage and recovery metrics for the policy against the freeze and damp baselines.
 
 python legged_fall/scripts/evaluate.py --task=alma_recover --controllers policy,freeze,damp --episodes 2560
+
+The policy is the latest run of the task (or --load_run / --checkpoint <iteration>), a checkpoint file
+(--checkpoint path/to/model.pt), or, with no run at all, the shipped policy resources/policies/<task>/model.pt.
+Every controller runs the same falls, built from one config: the checkpoint's, with --override on top.
 """
 
 from __future__ import annotations

@@ -22,8 +22,10 @@ import torch
 from legged_fall.actuators.drive_log import NETWORK_SAMPLE_RATE, DriveLog, save_drive_log
 from legged_fall.actuators.drive_rig import Links, run_rig
 from legged_fall.actuators.sea import SEADrive, SEAParams
+from legged_fall.utils.math import uniform
 
 SEGMENT_S = 2.0
+F64 = torch.float64
 MAX_EPISODE_S = 10.0
 MIN_DRIVES = 8
 
@@ -64,19 +66,15 @@ class Excitation:
     torque_noise: float = 0.2  # Nm, torque sensor
 
 
-def _uniform(low: float, high: float, shape: tuple[int, ...], gen: torch.Generator) -> torch.Tensor:
-    return low + (high - low) * torch.rand(shape, generator=gen, dtype=torch.float64)
-
-
 def _log_uniform(low: float, high: float, shape: tuple[int, ...], gen: torch.Generator) -> torch.Tensor:
-    return torch.exp(_uniform(math.log(low), math.log(high), shape, gen))
+    return torch.exp(uniform((math.log(low), math.log(high)), shape, gen, dtype=F64))
 
 
 def _slow_wave(shape: tuple[int, ...], tau: torch.Tensor, freq: tuple[float, float], gen: torch.Generator,
                num_waves: int = 3) -> torch.Tensor:
     """(*shape, len(tau)) mean of random sines of frequencies (Hz) in freq."""
     f = _log_uniform(*freq, (*shape, num_waves, 1), gen)
-    phase = _uniform(0.0, 2 * math.pi, (*shape, num_waves, 1), gen)
+    phase = uniform((0.0, 2 * math.pi), (*shape, num_waves, 1), gen, dtype=F64)
     return torch.sin(2 * math.pi * f * tau + phase).sum(-2) / num_waves
 
 
@@ -87,7 +85,7 @@ def make_targets(num_seg: int, num_drives: int, seg_len: int, rate: float, ex: E
     tau = torch.arange(seg_len, dtype=torch.float64) / rate
     amplitude = _log_uniform(*ex.target_amplitude, shape, gen).unsqueeze(-1)
     f = _log_uniform(*ex.frequency, shape, gen).unsqueeze(-1)
-    sine = torch.sin(2 * math.pi * f * tau + _uniform(0, 2 * math.pi, shape, gen).unsqueeze(-1))
+    sine = torch.sin(2 * math.pi * f * tau + uniform((0, 2 * math.pi), shape, gen, dtype=F64).unsqueeze(-1))
     sine = sine * torch.clamp(ex.target_speed / (2 * math.pi * f), max=amplitude)
     # log chirp from 1 to 25 Hz over the segment (or back down)
     k = ex.frequency[1] / ex.frequency[0]
@@ -98,9 +96,9 @@ def make_targets(num_seg: int, num_drives: int, seg_len: int, rate: float, ex: E
     chirp_f = ex.frequency[0] * k ** (sweep_t / duration)
     chirp = chirp * torch.clamp(ex.target_speed / (2 * math.pi * chirp_f), max=amplitude)
     # steps: a new random level whenever a Bernoulli switch fires (mean hold time per segment)
-    hold = _uniform(*ex.step_hold, shape, gen).unsqueeze(-1)
+    hold = uniform(ex.step_hold, shape, gen, dtype=F64).unsqueeze(-1)
     switches = torch.rand((*shape, seg_len), generator=gen, dtype=torch.float64) < 1.0 / (hold * rate)
-    levels = _uniform(-1.0, 1.0, (*shape, seg_len + 1), gen)
+    levels = uniform((-1.0, 1.0), (*shape, seg_len + 1), gen, dtype=F64)
     steps = amplitude * torch.gather(levels, -1, torch.cumsum(switches, -1))
     smooth = amplitude * _slow_wave(shape, tau, (0.3, 5.0), gen)
     hold_still = torch.zeros_like(sine)
@@ -128,14 +126,15 @@ def make_loads(num_seg: int, num_drives: int, seg_len: int, rate: float, inertia
     """(T, num_drives) external torque on the link: per-segment bias, slow wobble and short impacts."""
     shape = (num_seg, num_drives)
     tau = torch.arange(seg_len, dtype=torch.float64) / rate
-    bias = _uniform(-ex.load_bias, ex.load_bias, shape, gen).unsqueeze(-1)
-    wobble = _uniform(0.0, ex.load_wobble, shape, gen).unsqueeze(-1) * _slow_wave(shape, tau, (0.2, 5.0), gen)
+    bias = uniform((-ex.load_bias, ex.load_bias), shape, gen, dtype=F64).unsqueeze(-1)
+    wobble = uniform((0.0, ex.load_wobble), shape, gen, dtype=F64).unsqueeze(-1)
+    wobble = wobble * _slow_wave(shape, tau, (0.2, 5.0), gen)
     load = (bias + wobble).permute(0, 2, 1).reshape(num_seg * seg_len, num_drives) * load_scale(inertia, ex)
     # impacts: rectangular pulses whose impulse gives the link a random velocity change
     starts = torch.rand(load.shape, generator=gen, dtype=torch.float64) < ex.impact_rate / rate
     rows, cols = starts.nonzero(as_tuple=True)
     duration = torch.randint(ex.impact_duration[0], ex.impact_duration[1] + 1, rows.shape, generator=gen)
-    dv = _uniform(-ex.impact_dv, ex.impact_dv, rows.shape, gen)
+    dv = uniform((-ex.impact_dv, ex.impact_dv), rows.shape, gen, dtype=F64)
     amplitude = (inertia[cols] * dv * rate / duration).clamp(-ex.impact_max, ex.impact_max)
     for k in range(ex.impact_duration[1]):
         live = (k < duration) & (rows + k < len(load))
@@ -148,9 +147,9 @@ def sample_links(num_drives: int, ex: Excitation, gen: torch.Generator) -> Links
     inertia = _log_uniform(*ex.link_inertia, (num_drives,), gen)
     return Links(
         inertia=inertia,
-        gravity=_uniform(0.0, ex.gravity_torque, (num_drives,), gen) * load_scale(inertia, ex),
-        gravity_phase=_uniform(-math.pi, math.pi, (num_drives,), gen),
-        damping=_uniform(0.0, ex.link_damping, (num_drives,), gen),
+        gravity=uniform((0.0, ex.gravity_torque), (num_drives,), gen, dtype=F64) * load_scale(inertia, ex),
+        gravity_phase=uniform((-math.pi, math.pi), (num_drives,), gen, dtype=F64),
+        damping=uniform((0.0, ex.link_damping), (num_drives,), gen, dtype=F64),
         locked=torch.rand(num_drives, generator=gen, dtype=torch.float64) < ex.locked_fraction,
     )
 

@@ -20,12 +20,13 @@ def main(argv: list[str] | None = None) -> None:
 
         use_headless_gl()
 
-    from legged_fall.playback import checkpoint_path, export_policy, load_policy, rollout
+    from legged_fall.playback import export_policy, load_policy, resolve_checkpoint, rollout
     from legged_fall.utils.render import TrackingRenderer, write_mp4
 
-    path = checkpoint_path(args.task, args.load_run, args.checkpoint, args.experiment_name, args.logs_dir)
+    choice = resolve_checkpoint(args.task, args.load_run, args.checkpoint, args.experiment_name, args.logs_dir)
+    path = choice.path
     loaded = load_policy(args.task, path, num_envs=args.num_envs, device=args.device, overrides=args.override,
-                         noise=args.noise, seed=args.seed or 0)
+                         noise=args.noise, seed=args.seed or 0, out_dir=choice.out_dir)
     print(f"loaded {path}")
     if args.viewer:
         from legged_fall.utils.viewer import view

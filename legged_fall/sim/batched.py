@@ -71,7 +71,6 @@ class BatchedSim:
         self._gravity = torch.tensor(self.model.opt.gravity, device=self.device)
         self.body_ids = torch.tensor([self.model.body(b).id for b in alma.ROBOT_BODIES])
         self.unstable = torch.zeros(num_envs, dtype=torch.bool, device=self.device)
-        self.unstable_count = 0
         self.state = self._make_state()
         self.reset()
 
@@ -117,7 +116,6 @@ class BatchedSim:
         bad = warned.to(self.device) | ~torch.isfinite(qvel).all(1) | (qvel.abs() > self.max_joint_vel).any(1)
         bad |= ~torch.isfinite(self.state.base_pos).all(1)
         self.unstable.copy_(bad)
-        self.unstable_count += int(bad.sum())
 
     # -- reset ------------------------------------------------------------------------------------
     def reset(self, env_ids: torch.Tensor | np.ndarray | None = None, qpos: torch.Tensor | None = None,

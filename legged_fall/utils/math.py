@@ -1,4 +1,4 @@
-"""Quaternion helpers on batched torch tensors (MuJoCo's wxyz convention)."""
+"""Quaternion helpers on batched torch tensors (MuJoCo's wxyz convention), and uniform draws."""
 
 from __future__ import annotations
 
@@ -33,3 +33,10 @@ def quat_from_euler_xyz(roll: torch.Tensor, pitch: torch.Tensor, yaw: torch.Tens
         ),
         dim=-1,
     )
+
+
+def uniform(bounds, shape, generator: torch.Generator, device: torch.device | str = "cpu",
+            dtype: torch.dtype = torch.float32) -> torch.Tensor:
+    """Uniform draws in bounds = (low, high) of the given shape from generator."""
+    low, high = bounds
+    return low + (high - low) * torch.rand(shape, generator=generator, device=device, dtype=dtype)

@@ -1,12 +1,26 @@
-"""Run folders under logs/<experiment>/<date-time>_<run_name>/ and the checkpoints in them."""
+"""Run folders under logs/<experiment>/<date-time>_<run_name>/, the checkpoints in them, and the shipped policies.
+
+Imports nothing heavy (no torch) so that the scripts can use it while parsing their flags.
+"""
 
 from __future__ import annotations
 
+import argparse
 import re
 from datetime import datetime
 from pathlib import Path
 
-from rsl_rl_ext.checkpoint import CheckpointError
+from legged_fall import ROOT_DIR
+
+# resources/policies/<task>/model.pt: the checkpoint play.py and evaluate.py fall back to when a task has no run
+SHIPPED_POLICIES_DIR = ROOT_DIR / "resources" / "policies"
+SHIPPED_CHECKPOINT = "model.pt"
+
+
+def _checkpoint_error(message: str) -> Exception:
+    from rsl_rl_ext.checkpoint import CheckpointError
+
+    return CheckpointError(message)
 
 
 def new_run_dir(logs_root: Path, experiment: str, run_name: str) -> Path:
@@ -19,20 +33,26 @@ def new_run_dir(logs_root: Path, experiment: str, run_name: str) -> Path:
     return run
 
 
+def list_runs(logs_root: Path, experiment: str) -> list[Path]:
+    """The run folders of an experiment that hold a checkpoint, oldest first."""
+    root = logs_root / experiment
+    return sorted(p for p in root.glob("*") if p.is_dir() and list(p.glob("model_*.pt"))) if root.is_dir() else []
+
+
 def find_run(logs_root: Path, experiment: str, load_run: str | int = -1) -> Path:
     """The named run of an experiment, or its latest for -1."""
     root = logs_root / experiment
-    runs = sorted(p for p in root.glob("*") if p.is_dir() and list(p.glob("model_*.pt"))) if root.is_dir() else []
+    runs = list_runs(logs_root, experiment)
     if str(load_run) == "-1":
         if not runs:
-            raise CheckpointError(f"no runs with checkpoints in {root}; train first (train.py --task=...) or pass "
-                                  f"--experiment_name / --load_run")
+            raise _checkpoint_error(f"no runs with checkpoints in {root}; train first (train.py --task=...) or pass "
+                                    f"--experiment_name / --load_run")
         return runs[-1]
     run = Path(str(load_run))
     run = run if run.is_absolute() else root / run
     if not run.is_dir():
         names = ", ".join(p.name for p in runs[-5:]) or "none"
-        raise CheckpointError(f"run {run} does not exist; runs of '{experiment}' with checkpoints: {names}")
+        raise _checkpoint_error(f"run {run} does not exist; runs of '{experiment}' with checkpoints: {names}")
     return run
 
 
@@ -40,9 +60,26 @@ def find_checkpoint(run_dir: Path, checkpoint: int = -1) -> Path:
     """model_<checkpoint>.pt of a run, or its highest iteration for -1."""
     models = {int(m.group(1)): p for p in run_dir.glob("model_*.pt") if (m := re.fullmatch(r"model_(\d+)\.pt", p.name))}
     if not models:
-        raise CheckpointError(f"run {run_dir} has no model_<iteration>.pt checkpoint")
+        raise _checkpoint_error(f"run {run_dir} has no model_<iteration>.pt checkpoint")
     if checkpoint == -1:
         return models[max(models)]
     if checkpoint not in models:
-        raise CheckpointError(f"run {run_dir} has no model_{checkpoint}.pt; it has iterations {sorted(models)}")
+        raise _checkpoint_error(f"run {run_dir} has no model_{checkpoint}.pt; it has iterations {sorted(models)}")
     return models[checkpoint]
+
+
+def shipped_checkpoint(task: str) -> Path:
+    """Where the shipped policy of a task lives (it may not exist)."""
+    return SHIPPED_POLICIES_DIR / task / SHIPPED_CHECKPOINT
+
+
+def checkpoint_arg(value: str) -> int | Path:
+    """--checkpoint: a path to a .pt file (an existing file, or any value ending in .pt), else an iteration."""
+    path = Path(value).expanduser()
+    if value.endswith(".pt") or path.is_file():
+        return path
+    try:
+        return int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is neither an iteration number nor the path to a .pt "
+                                         f"checkpoint file") from None

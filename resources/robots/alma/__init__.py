@@ -8,7 +8,6 @@ from __future__ import annotations
 from pathlib import Path
 
 ASSET_DIR = Path(__file__).resolve().parent
-ROBOT_XML = ASSET_DIR / "alma.xml"
 SCENE_XML = ASSET_DIR / "scene.xml"
 
 LEGS = ("LF", "RF", "LH", "RH")
@@ -18,7 +17,6 @@ JOINT_NAMES = LEG_JOINTS + ARM_JOINTS
 NUM_JOINTS = len(JOINT_NAMES)
 
 BASE_BODY = "base"
-HIP_BODIES = tuple(f"{leg}_hip" for leg in LEGS)
 THIGH_BODIES = tuple(f"{leg}_thigh" for leg in LEGS)
 SHANK_BODIES = tuple(f"{leg}_shank" for leg in LEGS)
 ARM_BODIES = ("arm_base", "shoulder", "upper_arm", "elbow", "forearm", "wrist", "flange")
@@ -59,7 +57,6 @@ ARM_TORQUE_LIMIT = 40.0
 ARM_VELOCITY_LIMIT = 4.0
 
 TORQUE_LIMITS = {j: (LEG_TORQUE_LIMIT if j in LEG_JOINTS else ARM_TORQUE_LIMIT) for j in JOINT_NAMES}
-VELOCITY_LIMITS = {j: (LEG_VELOCITY_LIMIT if j in LEG_JOINTS else ARM_VELOCITY_LIMIT) for j in JOINT_NAMES}
 
 # Joint impedance commonly used for these drives (Nm/rad, Nm s/rad).
 LEG_PD_GAINS = (80.0, 2.0)
