@@ -50,7 +50,7 @@ def resolve_checkpoint(task: str, load_run: str = "-1", checkpoint: int | Path =
                                   f"pass one of them (or --checkpoint <iteration> with --load_run)")
         return CheckpointChoice(checkpoint, checkpoint.parent)
     logs_root = Path(logs_root) if logs_root else LOGS_DIR
-    experiment = experiment or get_task(task).train_cfg_class().runner.experiment_name
+    experiment = experiment or get_task(task).train_cfg_class().runner.experiment_name or task
     if str(load_run) == "-1" and checkpoint == -1 and not runs.list_runs(logs_root, experiment):
         shipped = runs.shipped_checkpoint(task)
         if not shipped.is_file():

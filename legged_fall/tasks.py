@@ -3,23 +3,20 @@
 from legged_fall.configs.alma_recover import AlmaRecoverCfg, AlmaRecoverTrainCfg
 from legged_fall.configs.variants import (
     AlmaRecoverArmTuckedCfg,
-    AlmaRecoverArmTuckedTrainCfg,
     AlmaRecoverObs1TrainCfg,
     AlmaRecoverObs3TrainCfg,
     AlmaRecoverObs4TrainCfg,
     AlmaRestCfg,
-    AlmaRestTrainCfg,
     AlmaSelfRightCfg,
-    AlmaSelfRightTrainCfg,
 )
 from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
 from legged_fall.registry import register
 
 register("alma_recover", FallRecoveryEnv, AlmaRecoverCfg, AlmaRecoverTrainCfg)
-register("alma_recover_arm_tucked", FallRecoveryEnv, AlmaRecoverArmTuckedCfg, AlmaRecoverArmTuckedTrainCfg)
+register("alma_recover_arm_tucked", FallRecoveryEnv, AlmaRecoverArmTuckedCfg, AlmaRecoverTrainCfg)
 # the paper's observation-configuration ablation (Table II): 1 symmetric, 3 time-variant actor, 4 privileged actor
 register("alma_recover_obs1", FallRecoveryEnv, AlmaRecoverCfg, AlmaRecoverObs1TrainCfg)
 register("alma_recover_obs3", FallRecoveryEnv, AlmaRecoverCfg, AlmaRecoverObs3TrainCfg)
 register("alma_recover_obs4", FallRecoveryEnv, AlmaRecoverCfg, AlmaRecoverObs4TrainCfg)
-register("alma_rest", FallRecoveryEnv, AlmaRestCfg, AlmaRestTrainCfg)
-register("alma_self_right", FallRecoveryEnv, AlmaSelfRightCfg, AlmaSelfRightTrainCfg)
+register("alma_rest", FallRecoveryEnv, AlmaRestCfg, AlmaRecoverTrainCfg)
+register("alma_self_right", FallRecoveryEnv, AlmaSelfRightCfg, AlmaRecoverTrainCfg)

@@ -32,6 +32,7 @@ def resolve_cfgs(args: argparse.Namespace) -> tuple[BaseConfig, BaseConfig]:
         train_cfg.runner.max_iterations = args.max_iterations
     if args.experiment_name is not None:
         train_cfg.runner.experiment_name = args.experiment_name
+    train_cfg.runner.experiment_name = train_cfg.runner.experiment_name or args.task
     if getattr(args, "run_name", None) is not None:
         train_cfg.runner.run_name = args.run_name
     return env_cfg, train_cfg

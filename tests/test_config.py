@@ -4,9 +4,10 @@ import pytest
 
 import legged_fall.tasks  # noqa: F401
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
-from legged_fall.configs.base_config import ConfigKeyError, to_dict, update_from_dict
+from legged_fall.configs.base_config import ConfigDefinitionError, ConfigKeyError, to_dict, update_from_dict
 from legged_fall.configs.variants import AlmaRecoverArmTuckedCfg, AlmaRestCfg
 from legged_fall.registry import UnknownTaskError, get_task, make_cfgs, task_names
+from legged_fall.scripts import train
 
 
 def test_registry_has_the_tasks():
@@ -65,3 +66,34 @@ def test_configs_round_trip_through_dicts():
     assert to_dict(fresh) == to_dict(cfg)
     with pytest.raises(ConfigKeyError, match="env.rewards.nonsense"):
         update_from_dict(fresh, {"rewards": {"nonsense": 1}}, root="env.")
+
+
+def test_a_misspelt_field_in_a_subclass_fails_at_definition_with_the_closest_name():
+    with pytest.raises(ConfigDefinitionError, match=r"target_base_hight is not a field.*mean target_base_height"):
+        class Typo(AlmaRecoverCfg):
+            class rewards(AlmaRecoverCfg.rewards):
+                target_base_hight = 0.3
+
+
+def test_a_section_without_its_base_fails_at_definition():
+    with pytest.raises(ConfigDefinitionError, match=r"class rewards\(AlmaRecoverCfg.rewards\)"):
+        class Orphan(AlmaRecoverCfg):
+            class rewards:
+                target_base_height = 0.3
+
+
+def test_reward_scales_are_open_to_new_terms():
+    class NewTerm(AlmaRecoverCfg):
+        class rewards(AlmaRecoverCfg.rewards):
+            class scales(AlmaRecoverCfg.rewards.scales):
+                sitting = 1.0
+
+    assert to_dict(NewTerm())["rewards"]["scales"]["sitting"] == 1.0
+
+
+@pytest.mark.parametrize("task", task_names())
+def test_every_registered_task_builds_steps_and_trains_one_iteration(task, tmp_path):
+    run = train.main([f"--task={task}", "--max_iterations", "1", "--logs_dir", str(tmp_path), "--num_envs", "4",
+                      "--override", "env.sim.nthread=1", "--override", "train.runner.num_steps_per_env=4",
+                      "--override", "train.runner.eval_episodes=0"])
+    assert list(tmp_path.glob(f"*/{run.split('/')[-1]}/model_0.pt"))

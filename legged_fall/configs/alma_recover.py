@@ -104,6 +104,7 @@ class AlmaRecoverCfg(BaseConfig):
         return_scale = 0.01
 
         class scales:
+            _open = True  # a task may add a term: a _reward_<name> method and its scale here
             stand_joint_position = 350.0
             base_height = 600.0
             base_orientation = 120.0
@@ -165,7 +166,7 @@ class AlmaRecoverTrainCfg(BaseConfig):
     seed = 1
 
     class runner:
-        experiment_name = "alma_recover"
+        experiment_name = ""  # "": the task's name (logs/<task>/)
         run_name = ""
         max_iterations = 6000  # ~2 h on 2 CPU cores at the defaults
         num_steps_per_env = 48  # as the paper: 4096 envs x 48 steps per iteration on a GPU

@@ -10,11 +10,48 @@ from typing import Any
 import yaml
 
 
+class ConfigDefinitionError(TypeError):
+    """A config subclass names a field its base does not define, or redefines a section without its base."""
+
+
 class BaseConfig:
-    """Instantiates its nested classes recursively, so that each config object owns its own fields."""
+    """Instantiates its nested classes recursively, so that each config object owns its own fields.
+
+    A subclass of a config is checked when it is defined: every field it sets must exist in its base
+    (a misspelt name would otherwise be a silent no-op), and a section it redefines must subclass the
+    base's section (`class rewards(Base.rewards):`), or it would drop every field the base defines there.
+    A section that sets `_open = True` (such as reward scales) may gain new fields.
+    """
 
     def __init__(self) -> None:
         _instantiate_members(self)
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        base = cls.__mro__[1]
+        if base is not BaseConfig:
+            _check_against_base(cls, base, cls.__name__)
+
+
+def _check_against_base(cls: type, base: type, path: str) -> None:
+    """Raise ConfigDefinitionError for a field of cls that base lacks or a section that does not extend base's."""
+    for name, value in vars(cls).items():
+        if name.startswith("_") or (callable(value) and not inspect.isclass(value)):
+            continue
+        if not hasattr(base, name):
+            if getattr(base, "_open", False):
+                continue
+            known = [k for k in dir(base) if not k.startswith("_")]
+            close = difflib.get_close_matches(name, known, n=3, cutoff=0.5)
+            hint = f"; did you mean {', '.join(close)}?" if close else f"; {base.__qualname__} defines {known}"
+            raise ConfigDefinitionError(f"{path}.{name} is not a field of {base.__qualname__}{hint}")
+        inherited = getattr(base, name)
+        if inspect.isclass(inherited):
+            if not (inspect.isclass(value) and issubclass(value, inherited)):
+                raise ConfigDefinitionError(
+                    f"{path}.{name} redefines the section {inherited.__qualname__} without extending it: write "
+                    f"`class {name}({inherited.__qualname__}):` so that its other fields are kept")
+            _check_against_base(value, inherited, f"{path}.{name}")
 
 
 def _instantiate_members(obj: object) -> None:

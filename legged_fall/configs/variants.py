@@ -14,16 +14,11 @@ class AlmaRecoverArmTuckedCfg(AlmaRecoverCfg):
         actuated_joints = "legs"
 
 
-class AlmaRecoverArmTuckedTrainCfg(AlmaRecoverTrainCfg):
-    class runner(AlmaRecoverTrainCfg.runner):
-        experiment_name = "alma_recover_arm_tucked"
-
 
 class AlmaRecoverObs1TrainCfg(AlmaRecoverTrainCfg):
     """Observation ablation 1: a symmetric critic that sees the actor's state only (noiseless)."""
 
     class runner(AlmaRecoverTrainCfg.runner):
-        experiment_name = "alma_recover_obs1"
         obs_groups = {"actor": ["policy"], "critic": ["state"]}
 
 
@@ -31,7 +26,6 @@ class AlmaRecoverObs3TrainCfg(AlmaRecoverTrainCfg):
     """Observation ablation 3: a time-variant actor that also sees the episode progress."""
 
     class runner(AlmaRecoverTrainCfg.runner):
-        experiment_name = "alma_recover_obs3"
         obs_groups = {"actor": ["policy", "episode_progress"], "critic": ["state", "privileged", "mdp"]}
 
 
@@ -39,7 +33,6 @@ class AlmaRecoverObs4TrainCfg(AlmaRecoverTrainCfg):
     """Observation ablation 4: the actor sees the privileged and MDP state too."""
 
     class runner(AlmaRecoverTrainCfg.runner):
-        experiment_name = "alma_recover_obs4"
         obs_groups = {"actor": ["policy", "privileged", "mdp"], "critic": ["state", "privileged", "mdp"]}
 
 
@@ -57,10 +50,6 @@ class AlmaRestCfg(AlmaRecoverCfg):
         max_base_tilt = math.radians(20.0)
 
 
-class AlmaRestTrainCfg(AlmaRecoverTrainCfg):
-    class runner(AlmaRecoverTrainCfg.runner):
-        experiment_name = "alma_rest"
-
 
 class AlmaSelfRightCfg(AlmaRestCfg):
     """Self-righting: from a complete fall (actuators off for 2.0 s, as in the paper) back onto the belly."""
@@ -68,7 +57,3 @@ class AlmaSelfRightCfg(AlmaRestCfg):
     class init_state(AlmaRestCfg.init_state):
         actuators_disabled_s = [2.0, 2.0]
 
-
-class AlmaSelfRightTrainCfg(AlmaRecoverTrainCfg):
-    class runner(AlmaRecoverTrainCfg.runner):
-        experiment_name = "alma_self_right"
