@@ -245,3 +245,32 @@ def test_arm_tucked_variant_holds_the_arm_and_drives_the_legs():
     default = torch.tensor(alma.default_joint_pos())
     torch.testing.assert_close(env.joint_targets[:, :12], (default[:12] + 0.5).expand(2, -1))
     torch.testing.assert_close(env.joint_targets[:, 12:], default[12:].expand(2, -1))  # the tucked arm
+
+
+_SAME_SEED_SCRIPT = """
+import sys, torch
+import legged_fall.tasks
+from legged_fall.registry import make_cfgs, make_env
+cfg, _ = make_cfgs("alma_recover", ["env.env.num_envs=4", "env.sim.nthread=1"])
+torch.rand(int(sys.argv[2]))  # other users of torch's global stream must not move the env's numbers
+env = make_env("alma_recover", cfg, seed=int(sys.argv[1]))
+actions = torch.Generator().manual_seed(0)
+with torch.inference_mode():
+    for _ in range(20):
+        obs, reward, _, _ = env.step(torch.rand(4, env.num_actions, generator=actions) - 0.5)
+print(repr([round(v, 6) for v in obs["policy"].flatten().tolist() + reward.tolist()
+            + env.actuators.groups[1][1].friction.flatten().tolist()]))
+"""
+
+
+def test_the_same_seed_gives_the_same_numbers_in_two_processes():
+    import subprocess
+    import sys
+
+    def run(seed: int, global_draws: int) -> str:
+        return subprocess.run([sys.executable, "-c", _SAME_SEED_SCRIPT, str(seed), str(global_draws)], check=True,
+                              capture_output=True, text=True).stdout
+
+    first = run(5, 0)
+    assert first == run(5, 3)  # falls, randomisation, actuator draws and observation noise
+    assert first != run(6, 0)
