@@ -69,6 +69,15 @@ def _task_terms(env):
     return {k: float(env.rewards.episode_sums[k][0]) for k in TASK_TERMS}
 
 
+def _task_terms_at_step(env, step: int) -> dict[str, float]:
+    """The task terms of one reward computation for a still, placed robot at episode step `step`."""
+    env.episode_length_buf[:] = step
+    for sums in env.rewards.episode_sums.values():
+        sums.zero_()
+    env.rewards.compute()
+    return _task_terms(env)
+
+
 def test_upright_stance_in_the_last_two_seconds_gives_the_task_maximum():
     env = make_env(num_envs=2)
     place(env)
@@ -96,28 +105,19 @@ def test_same_state_before_the_window_gives_no_task_reward():
     env = make_env(num_envs=2)
     place(env)
     env.disabled_steps[:] = 0
-    env.episode_length_buf[:] = env.max_episode_length - env.rewards.task_window_steps  # just before the window
-    for sums in env.rewards.episode_sums.values():
-        sums.zero_()
-    env.rewards.compute()
-    assert all(v == 0.0 for v in _task_terms(env).values())
+    before_window = env.max_episode_length - env.rewards.task_window_steps
+    assert all(v == 0.0 for v in _task_terms_at_step(env, before_window).values())
 
 
 def test_dense_curriculum_pays_the_task_terms_before_the_window_and_fades():
     env = make_env(num_envs=2, curriculum__steps=100, curriculum__dense_task_weight=0.5)
     place(env)
     env.disabled_steps[:] = 0
-    env.episode_length_buf[:] = 10  # long before the window
-    for sums in env.rewards.episode_sums.values():
-        sums.zero_()
-    env.rewards.compute()
     scales, unit = AlmaRecoverCfg.rewards.scales, env.dt * AlmaRecoverCfg.rewards.return_scale
-    assert _task_terms(env)["base_orientation"] == pytest.approx(0.5 * scales.base_orientation * unit, rel=1e-4)
+    early = _task_terms_at_step(env, 10)  # long before the window
+    assert early["base_orientation"] == pytest.approx(0.5 * scales.base_orientation * unit, rel=1e-4)
     env.curriculum.steps = 100  # the fade is over: the paper's window only
-    for sums in env.rewards.episode_sums.values():
-        sums.zero_()
-    env.rewards.compute()
-    assert all(v == 0.0 for v in _task_terms(env).values())
+    assert all(v == 0.0 for v in _task_terms_at_step(env, 10).values())
 
 
 def test_standing_curriculum_starts_upright_on_the_feet_with_the_drives_on():
