@@ -77,7 +77,7 @@ def env_cfg_from_checkpoint(task: str, infos: dict, overrides: list[str] | None 
     """
     env_cfg = get_task(task).env_cfg_class()
     update_from_dict(env_cfg, infos["env_cfg"], root="env.")
-    env_cfg.curriculum.steps = 0
+    env_cfg.paper_task()
     apply_overrides({"env": env_cfg}, overrides or [])
     return env_cfg
 

@@ -57,10 +57,9 @@ EVAL_SEED = 12345
 def make_evaluator(task: str, env_cfg: BaseConfig, episodes: int, device: str
                    ) -> Callable[[torch.nn.Module], dict[str, float]]:
     """Scores a policy on fixed falls of the paper's task: mean actions, no observation noise, no curricula."""
-    cfg = copy.deepcopy(env_cfg)
+    cfg = copy.deepcopy(env_cfg).paper_task()
     cfg.env.num_envs = episodes
     cfg.observations.noise.enabled = False
-    cfg.curriculum.steps = 0
     env = make_env(task, cfg, device=device, seed=EVAL_SEED)
 
     def evaluate(policy: torch.nn.Module) -> dict[str, float]:

@@ -11,6 +11,11 @@ from resources.robots import alma
 class AlmaRecoverCfg(BaseConfig):
     """Environment config of the recovery task; other tasks subclass it and override fields."""
 
+    def paper_task(self) -> AlmaRecoverCfg:
+        """Turn the training aids (the curriculum) off, as every evaluation and replay runs the task; returns self."""
+        self.curriculum.steps = 0
+        return self
+
     class env:
         num_envs = 256  # 2 CPU cores: ~13 k env steps/s end to end, so 256 envs x 48 steps is ~1 s an iteration
         # Horizon of the finite MDP. The paper does not give it; 6 s = up to 1.5 s with the actuators off,

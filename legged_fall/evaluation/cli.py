@@ -44,12 +44,11 @@ def evaluate(args: argparse.Namespace) -> Path:
         data = read_checkpoint(choice.path, args.task)  # the only read of the checkpoint
         env_cfg = env_cfg_from_checkpoint(args.task, data["infos"], args.override)
     else:
-        env_cfg = get_task(args.task).env_cfg_class()
+        env_cfg = get_task(args.task).env_cfg_class().paper_task()
         apply_overrides({"env": env_cfg}, args.override)
     # the one resolved config every controller's env is built from: the same falls, horizon and models
     env_cfg.env.num_envs = min(args.num_envs, args.episodes)
     env_cfg.observations.noise.enabled = False
-    env_cfg.curriculum.steps = 0  # the paper's task: no training aids
     ckpt = choice.path if choice else None
     out = Path(args.out) if args.out else _default_out(args, choice)
 

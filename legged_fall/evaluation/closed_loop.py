@@ -67,7 +67,7 @@ def hold_rollout(task: str, overrides: list[str], num_envs: int, duration_s: flo
     base height are also kept; peak_from_s: the start (s) of the stretch over which the max |qd| is kept.
     """
     env_cfg, _ = make_cfgs(task, [f"env.env.num_envs={num_envs}", f"env.env.episode_length_s={duration_s + 1.0}",
-                                  "env.observations.noise.enabled=false", *overrides])
+                                  "env.observations.noise.enabled=false", "env.curriculum.steps=0", *overrides])
     env = make_env(task, env_cfg, seed=seed)
     steps = int(round(duration_s / env.dt))
     window = int(round(WINDOW_S / env.dt))
