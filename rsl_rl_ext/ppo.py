@@ -1,6 +1,8 @@
-"""rsl_rl's PPO, extended to report the paper's value error of the critic."""
+"""rsl_rl's PPO, extended to report the paper's value error and to train the critic at its own learning rate."""
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import torch
 from rsl_rl.algorithms import PPO
@@ -9,10 +11,43 @@ from tensordict import TensorDict
 from rsl_rl_ext.value_error import EpisodeValueError
 
 
-class ValueErrorPPO(PPO):
-    """PPO whose env steps also feed an EpisodeValueError; the error is logged as Value/error."""
+class FixedRateGroupsAdam(torch.optim.Adam):
+    """Adam whose param groups with a "fixed_lr" keep that rate, whatever the adaptive schedule writes into them."""
+
+    def step(self, closure: Callable[[], float] | None = None) -> float | None:
+        for group in self.param_groups:
+            if group.get("fixed_lr") is not None:
+                group["lr"] = group["fixed_lr"]
+        return super().step(closure)
+
+
+class FallPPO(PPO):
+    """PPO whose env steps also feed an EpisodeValueError (logged as Value/error).
+
+    With critic_learning_rate set, the critic trains at that fixed rate and the adaptive KL schedule drives the
+    actor's rate alone. rsl-rl-lib shares one rate: on this task the actor's KL holds it at 1e-5-3e-5, which
+    starves the critic of the time-based returns it must track.
+
+    With mask_disabled_actions, the actions an env reports as without effect (extras["actuated"] == 0: the
+    drives were off) get zero advantage, so they do not enter the policy loss; the critic still learns their values.
+    """
 
     value_error: EpisodeValueError | None = None
+
+    def __init__(self, *args, critic_learning_rate: float | None = None, mask_disabled_actions: bool = False,
+                 **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.critic_learning_rate = critic_learning_rate
+        self.mask_disabled_actions = mask_disabled_actions
+        self.actuated: torch.Tensor | None = None  # (T, N, 1) whether each stored action acted
+        if critic_learning_rate is not None:
+            if not isinstance(self.optimizer, torch.optim.Adam):
+                raise ValueError("algorithm.critic_learning_rate needs optimizer='adam'; set it to None for others")
+            self.optimizer = FixedRateGroupsAdam(
+                [{"params": self.actor.parameters()},
+                 {"params": self.critic.parameters(), "fixed_lr": critic_learning_rate}],
+                lr=self.learning_rate,
+            )
 
     def process_env_step(
         self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict
@@ -24,4 +59,15 @@ class ValueErrorPPO(PPO):
         error = self.value_error.add(values, rewards, dones, None if truncated is None else truncated.to(self.device))
         if error is not None:
             extras.setdefault("log", {})["Value/error"] = error
+        if self.mask_disabled_actions:
+            if "actuated" not in extras:
+                raise KeyError("algorithm.mask_disabled_actions needs the env to report extras['actuated']")
+            if self.actuated is None:
+                self.actuated = torch.ones_like(self.storage.rewards)
+            self.actuated[self.storage.step] = extras["actuated"].to(self.device).view(-1, 1)
         super().process_env_step(obs, rewards, dones, extras)
+
+    def compute_returns(self, obs: TensorDict) -> None:
+        super().compute_returns(obs)
+        if self.mask_disabled_actions:
+            self.storage.advantages *= self.actuated

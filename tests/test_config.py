@@ -36,6 +36,17 @@ def test_overrides_set_fields_of_both_configs():
     assert AlmaRecoverCfg().rewards.scales.base_height == 600  # defaults untouched
 
 
+def test_overrides_read_numbers_and_none_as_python_writes_them():
+    env_cfg, train_cfg = make_cfgs("alma_recover", ["train.algorithm.learning_rate=1e-5",
+                                                    "train.algorithm.symmetry_cfg=None",
+                                                    "env.init_state.actuators_disabled_s=[4e-2, 1]",
+                                                    "train.runner.run_name=run1"])
+    assert train_cfg.algorithm.learning_rate == 1e-5
+    assert train_cfg.algorithm.symmetry_cfg is None
+    assert env_cfg.init_state.actuators_disabled_s == [0.04, 1]
+    assert train_cfg.runner.run_name == "run1"
+
+
 def test_unknown_override_key_names_the_closest_valid_ones():
     with pytest.raises(ConfigKeyError) as err:
         make_cfgs("alma_recover", ["env.rewards.scales.base_hieght=300"])

@@ -131,6 +131,23 @@ def test_standing_curriculum_starts_upright_on_the_feet_with_the_drives_on():
     assert (env.base_height > 0.5).all() and (env.sim.state.foot_force.norm(dim=-1) > 1.0).all()
 
 
+def test_assistance_pulls_the_base_up_with_a_share_of_the_weight_while_the_drives_act_and_fades():
+    env = make_env(num_envs=2, curriculum__steps=100, curriculum__assist_force=0.5, curriculum__standing_fraction=0.0,
+                   init_state__actuators_disabled_s=[0.05, 0.05])  # 5 policy steps
+    base = env.sim._base_id
+    env.step(torch.zeros(2, 18))
+    assert (env.sim._xfrc_applied[:, base, 2] == 0.0).all()  # the fall itself is not assisted
+    for _ in range(5):
+        env.step(torch.zeros(2, 18))
+    pull = torch.from_numpy(env.sim._xfrc_applied[:, base, 2]).float()
+    weight = env.sim.masses().float().sum(-1) * 9.81
+    fade = 1.0 - 5 / 100  # the pull of step 6 was set before the curriculum's 6th step
+    assert torch.allclose(pull, 0.5 * fade * weight, rtol=1e-4)
+    env.curriculum.steps = 100
+    env.step(torch.zeros(2, 18))
+    assert (env.sim._xfrc_applied[:, base, 2] == 0.0).all()
+
+
 def test_all_rewards_are_zero_while_actuators_are_disabled():
     env = make_env(num_envs=2, init_state__actuators_disabled_s=[1.0, 1.0])
     _, reward, _, _ = env.step(torch.ones(2, 18) * 3.0)
@@ -199,7 +216,7 @@ def test_standing_on_the_feet_is_no_body_collision():
 
 def test_a_limp_fall_onto_the_base_is_a_body_collision():
     env = make_env(num_envs=1, init_state__actuators_disabled_s=[1.0, 1.0])
-    place(env, qpos_base_z=0.7)
+    place(env, qpos_base_z=0.7, quat=(0.7071, 0.0, 0.7071, 0.0))  # pitched nose-down: the front face lands first
     peak = 0.0
     for _ in range(80):
         env.step(torch.zeros(1, 18))

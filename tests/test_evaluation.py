@@ -191,10 +191,10 @@ def test_controlled_part_figures_of_a_hand_built_batch():
     assert s["landing"]["none"]["episodes"] == 1
 
 
-def _fall(roll, disabled_s, height=0.3, seconds=0.1, controller=None):
-    """Two identical falls from a still base at roll (pitch 0), actuators off for disabled_s."""
+def _fall(roll, disabled_s, height=0.3, seconds=0.1, controller=None, pitch=0.0):
+    """Two identical falls from a still base at roll and pitch, actuators off for disabled_s."""
     env = make_env(num_envs=2, curriculum__steps=0, env__episode_length_s=seconds, actuators__legs__model="sea",
-                   init_state__roll_range=[roll, roll], init_state__pitch_range=[0.0, 0.0],
+                   init_state__roll_range=[roll, roll], init_state__pitch_range=[pitch, pitch],
                    init_state__base_height_range=[height, height], init_state__base_lin_vel_range=[0.0, 0.0],
                    init_state__base_ang_vel_range=[0.0, 0.0], init_state__actuators_disabled_s=disabled_s)
     return evaluate_controller(env, controller or ZeroActionController(), 2, seed=3)
@@ -218,9 +218,9 @@ def test_landing_class_is_the_base_orientation_when_the_actuators_come_back():
 
 
 def test_controlled_part_leaves_out_the_impact_with_the_drives_off():
-    # mostly upside down from 0.6 m, drives off for 0.6 s: the robot lands and rocks to rest with the
-    # drives off, then lies nearly still under damp for the last 0.2 s
-    b = _fall(2.5, [0.6, 0.6], height=0.6, seconds=0.8, controller=DampController(5.0, 5.0))
+    # pitched nose-down from 0.6 m, drives off for 0.6 s: the base's front face hits the ground and the robot
+    # rocks to rest with the drives off, then lies nearly still under damp for the last 0.2 s
+    b = _fall(0.0, [0.6, 0.6], height=0.6, seconds=0.8, controller=DampController(5.0, 5.0), pitch=1.4)
     s = summarize(b)
     whole, part = s["whole_episode"], s["controlled_part"]
     assert (whole["steps"], part["steps"]) == (2 * 80, 2 * 20)

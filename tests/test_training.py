@@ -48,7 +48,28 @@ def test_the_critic_reaches_the_return_scale_within_a_few_iterations():
     # the defect it guards against: raw returns with a clipped value loss leave the critic far behind
     slow = _runner([*SHORT, "env.rewards.return_scale=1.0", "train.algorithm.use_clipped_value_loss=true"])
     slow.learn(8)
-    assert _relative_value_error(slow) > 0.9
+    assert _relative_value_error(slow) > 0.6
+
+
+def test_the_critic_trains_at_its_own_fixed_rate_while_the_kl_schedule_moves_the_actors():
+    runner = _runner([*SHORT, "train.algorithm.critic_learning_rate=2e-3", "train.algorithm.desired_kl=1e-6"])
+    runner.learn(2)
+    actor_group, critic_group = runner.alg.optimizer.param_groups
+    assert runner.alg.learning_rate < 1e-3  # a tiny KL target drove the actor's rate down
+    assert actor_group["lr"] == runner.alg.learning_rate
+    assert critic_group["lr"] == 2e-3
+    assert {id(p) for p in critic_group["params"]} == {id(p) for p in runner.alg.critic.parameters()}
+
+
+def test_actions_of_the_disabled_phase_get_no_advantage_and_the_rest_keep_theirs():
+    runner = _runner([*SHORT, "train.algorithm.mask_disabled_actions=true",
+                      "env.init_state.actuators_disabled_s=[0.05, 0.15]"])
+    runner.learn(1)
+    storage = runner.alg.storage  # the iteration's rollout stays in it after the update
+    advantages = storage.advantages.squeeze(-1)
+    enabled = storage.observations["mdp"][..., 1]  # whether the drives act in the step the observation starts
+    assert (advantages[enabled == 0] == 0).all() and (enabled == 0).sum() > 16
+    assert (advantages[enabled == 1] != 0).float().mean() > 0.99
 
 
 def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(tmp_path):

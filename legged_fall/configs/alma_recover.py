@@ -133,6 +133,8 @@ class AlmaRecoverCfg(BaseConfig):
         standing_fraction = 0.5  # share of resets that start standing still with the drives on, at first
         # The task terms also before the 2 s window: a pull toward upright and high from the first step
         dense_task_weight = 1.0  # weight of the task terms outside the task window, at first
+        # HoST's assistance: an upward pull on the base, as a fraction of the robot's weight, while the drives act
+        assist_force = 0.0
 
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
@@ -184,7 +186,7 @@ class AlmaRecoverTrainCfg(BaseConfig):
         obs_groups = {"actor": ["policy"], "critic": ["state", "privileged", "mdp"]}
 
     class algorithm:
-        class_name = "rsl_rl_ext.ppo:ValueErrorPPO"
+        class_name = "rsl_rl_ext.ppo:FallPPO"
         value_loss_coef = 1.0
         # clipping moves each value by at most clip_param per update: too slow for returns that change by
         # tens within a few iterations
@@ -194,7 +196,11 @@ class AlmaRecoverTrainCfg(BaseConfig):
         num_learning_epochs = 5
         num_mini_batches = 4
         learning_rate = 1e-3
-        schedule = "adaptive"
+        schedule = "adaptive"  # the actor's rate, from its KL
+        # The critic's own fixed rate (rsl_rl_ext.ppo.FallPPO); None shares the actor's, which its KL holds at
+        # 1e-5-3e-5 here. Measured over 36 iterations: value loss 0.16 against 0.41 with the shared rate.
+        critic_learning_rate = 1e-3
+        mask_disabled_actions = False  # keep the actions of the disabled phase (they do nothing) out of the policy loss
         # The paper does not give gamma; 0.995 (a 2 s half-life at 100 Hz) lets the value of standing at the
         # end reach back to the fall.
         gamma = 0.995

@@ -157,7 +157,30 @@ def apply_overrides(cfgs: dict[str, object], overrides: list[str]) -> None:
                 f"override '{item}' must start with one of {sorted(cfgs)} followed by a field, e.g. "
                 f"env.rewards.scales.base_height=300"
             )
-        set_field(cfgs[root], rest, yaml.safe_load(raw), root=f"{root}.")
+        set_field(cfgs[root], rest, parse_override_value(raw), root=f"{root}.")
+
+
+def parse_override_value(raw: str) -> Any:
+    """An override's value as YAML, and also as Python writes numbers and None: 1e-5, None, [1e-5, 2].
+
+    YAML 1.1 reads 1e-5 (no dot) and None as strings, which then fail deep inside torch or rsl-rl-lib.
+    """
+    return _python_scalars(yaml.safe_load(raw))
+
+
+def _python_scalars(value: Any) -> Any:
+    if isinstance(value, list):
+        return [_python_scalars(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _python_scalars(v) for k, v in value.items()}
+    if value == "None":
+        return None
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
 
 
 def save_yaml(cfg: object, path: str) -> None:

@@ -90,6 +90,7 @@ class FallRecoveryEnv(VecEnv):
         self.last_base_impulse = torch.zeros(n, device=dev)
         self.peak_joint_force = torch.zeros(n, self.num_joints, device=dev)  # N, largest over the policy step
         self.masses = self._damage_masses()
+        self.robot_weight = self._robot_weight()
         self.unstable_resets = 0
         self._refresh_state()
 
@@ -113,9 +114,24 @@ class FallRecoveryEnv(VecEnv):
         """(N, |B|) masses of the bodies of B, with each env's randomised base mass."""
         return self.sim.masses().float()[:, self.damage_ids.cpu()].to(self.device)
 
+    def _robot_weight(self) -> torch.Tensor:
+        """(N,) weight of each env's robot with its randomised base mass (N)."""
+        return self.sim.masses().float().sum(-1).to(self.device) * float(-self.sim.model.opt.gravity[2])
+
+    def _apply_assistance(self) -> None:
+        """The curriculum's upward pull on the base, a fraction of the robot's weight, while the drives act."""
+        lift = self.curriculum.value("assist_force") * self.robot_weight * self.actuators_enabled.float()
+        force = torch.zeros(self.num_envs, 3, device=self.device)
+        force[:, 2] = lift
+        self.sim.set_base_force(force)
+
     def _damage_contact_force(self) -> torch.Tensor:
-        """(N, |B|, 3) contact force on the bodies of B, without the foot spheres on the shanks."""
-        force = self.sim.state.contact_force.float()[:, self.damage_ids]
+        """(N, |B|, 3) contact force from the ground on the bodies of B, without the foot spheres on the shanks.
+
+        Self-contact is left out: the arm wedged between the base and a hip drive is squeezed by solver forces of
+        20-30 kN that cancel inside the robot, 1,000+ N s a step for 25 steps, one step worth 400 of full task reward.
+        """
+        force = self.sim.state.ground_force.float()[:, self.damage_ids]
         force[:, self.shank_slots] -= self.sim.state.foot_force.float()
         return force
 
@@ -143,6 +159,7 @@ class FallRecoveryEnv(VecEnv):
         self.contact_impulse.zero_()
         self.net_force.zero_()
         self.peak_joint_force.zero_()
+        self._apply_assistance()
         unstable = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
         sim_dt, decimation = self.sim.dt, self.cfg.sim.decimation
         for _ in range(decimation):
@@ -167,7 +184,8 @@ class FallRecoveryEnv(VecEnv):
         self.last_net_impulse = self.net_impulse.clone()
         horizon = self.episode_length_buf >= self.max_episode_length
         done = horizon | unstable
-        extras = {"time_outs": unstable.float(), "log": {}}
+        # whether the action just taken drove the joints (the drives were on), before resets clear the counters
+        extras = {"time_outs": unstable.float(), "actuated": self.actuators_enabled_last_step.float(), "log": {}}
         done_ids = done.nonzero(as_tuple=False).flatten()
         if len(done_ids) > 0:
             extras["log"] = self._episode_log(done_ids, horizon, unstable)
@@ -212,6 +230,7 @@ class FallRecoveryEnv(VecEnv):
         """Start new episodes in env_ids: randomise the model, draw a fall, clear the per-env state."""
         self.randomization.apply(env_ids)
         self.masses[env_ids] = self._damage_masses()[env_ids]
+        self.robot_weight[env_ids] = self._robot_weight()[env_ids]
         falls = self._sample_falls(env_ids)
         self.sim.lift_above_ground(env_ids)
         self.disabled_steps[env_ids] = falls.disabled_steps

@@ -67,6 +67,8 @@ class BatchedSim:
         self._qacc = self.batch.bind("qacc")
         self._ctrl = self.batch.bind("ctrl")
         self._sensordata = self.batch.bind("sensordata")
+        self._xfrc_applied = self.batch.bind("xfrc_applied")
+        self._base_id = self.model.body(alma.BASE_BODY).id
         self._warned = self._instability_counts()
         self._gravity = torch.tensor(self.model.opt.gravity, device=self.device)
         self.body_ids = torch.tensor([self.model.body(b).id for b in alma.ROBOT_BODIES])
@@ -101,6 +103,10 @@ class BatchedSim:
         self.batch.step(nstep=nstep)
         self._refresh()
         return self.unstable
+
+    def set_base_force(self, force: torch.Tensor) -> None:
+        """Push every env's base at its COM with an external (N, 3) world-frame force from the next step on."""
+        self._xfrc_applied[:, self._base_id, :3] = force.detach().to("cpu", torch.float64).numpy()
 
     def _instability_counts(self) -> np.ndarray:
         return self.batch.warning[:, INSTABILITY_WARNINGS, 1].sum(axis=1)
