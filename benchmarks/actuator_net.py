@@ -20,19 +20,19 @@ from collections.abc import Callable
 import torch
 
 from benchmarks.common import fallen_states
-from legged_fall.actuators.actuator_net import ActuatorNet, resolve_network_path
-from legged_fall.actuators.base import Actuator
-from legged_fall.actuators.drive_fit import fit_pd, ideal_pd_torque, predict, rms
-from legged_fall.actuators.drive_log import training_pairs
-from legged_fall.actuators.drive_stability import closed_loop_matrix, spectral_radius
-from legged_fall.actuators.net_model import HISTORY_S, NUM_INPUTS, TORQUE_HOLD_S, load_network
-from legged_fall.actuators.response import (
+from legged_fall.actuator_training.drive_fit import fit_pd, ideal_pd_torque, predict, rms
+from legged_fall.actuator_training.drive_log import training_pairs
+from legged_fall.actuator_training.drive_stability import closed_loop_matrix, spectral_radius
+from legged_fall.actuator_training.response import (
     TARGETS,
     closed_loop_step,
     frequency_response,
     steady_torque,
     step_response,
 )
+from legged_fall.actuators.actuator_net import ActuatorNet, resolve_network_path
+from legged_fall.actuators.base import Actuator
+from legged_fall.actuators.net_model import HISTORY_S, NUM_INPUTS, TORQUE_HOLD_S, load_network
 from legged_fall.actuators.sea import SEADrive
 from legged_fall.scripts.generate_drive_data import generate
 from legged_fall.sim.batched import BatchedSim

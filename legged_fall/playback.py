@@ -135,7 +135,7 @@ def rollout(loaded: LoadedPolicy, renderer=None) -> Rollout:
         peak = torch.zeros(env.num_envs, device=env.device)
         for _ in range(env.max_episode_length):
             obs, _, _, extras = env.step(policy(obs))
-            peak = torch.maximum(peak, env.last_base_impulse)
+            peak = torch.maximum(peak, env.damage.base_impulse)
             end = extras.get("episode_end")
             if end is not None:
                 for i, env_id in enumerate(end["env_ids"].tolist()):

@@ -10,18 +10,18 @@ import pytest
 import torch
 from torch import nn
 
-from legged_fall.actuators import ACTUATOR_MODELS, IdealPD, make_actuator, torque_speed_limits
-from legged_fall.actuators.actuator_net import ActuatorNet
-from legged_fall.actuators.arm_drive import DelayedFrictionPD
-from legged_fall.actuators.drive_fit import rms, segment_split, train_network
-from legged_fall.actuators.drive_log import (
+from legged_fall.actuator_training.drive_fit import rms, segment_split, train_network
+from legged_fall.actuator_training.drive_log import (
     DriveLog,
     DriveLogError,
     load_drive_log,
     save_drive_log,
     training_pairs,
 )
-from legged_fall.actuators.response import TARGETS, steady_torque, step_response
+from legged_fall.actuator_training.response import TARGETS, steady_torque, step_response
+from legged_fall.actuators import ACTUATOR_MODELS, IdealPD, make_actuator, torque_speed_limits
+from legged_fall.actuators.actuator_net import ActuatorNet
+from legged_fall.actuators.arm_drive import DelayedFrictionPD
 from legged_fall.actuators.sea import SEADrive
 from legged_fall.scripts.generate_drive_data import generate
 from resources.robots import alma

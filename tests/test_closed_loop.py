@@ -6,10 +6,10 @@ import math
 
 import torch
 
+from legged_fall.actuator_training.drive_rig import Links, run_rig
+from legged_fall.actuator_training.drive_stability import spectral_radius
 from legged_fall.actuators.actuator_net import ActuatorNet, resolve_network_path
 from legged_fall.actuators.arm_drive import DelayedFrictionPD
-from legged_fall.actuators.drive_rig import Links, run_rig
-from legged_fall.actuators.drive_stability import spectral_radius
 from legged_fall.actuators.net_model import HISTORY_S, NUM_INPUTS, TORQUE_HOLD_S, load_network
 from legged_fall.evaluation.closed_loop import STANDING_START, WINDOW_S, hold_rollout
 from legged_fall.scripts.generate_drive_data import Excitation, generate_with_links

@@ -34,7 +34,7 @@ def place(env, qpos_base_z=0.6, quat=(1.0, 0.0, 0.0, 0.0), joint_pos=None):
     qpos[:, 7:] = torch.as_tensor(alma.default_joint_pos() if joint_pos is None else joint_pos, dtype=torch.float64)
     env.sim.reset(qpos=qpos, qvel=torch.zeros(n, 24, dtype=torch.float64))
     env._refresh_state()
-    env.damage_contact_force = env._damage_contact_force()
+    env.damage.reset(torch.arange(n))
 
 
 def test_observation_groups_shapes_and_contents():
@@ -64,9 +64,7 @@ def test_actor_noise_is_gaussian_with_configured_std():
 
 
 def _task_terms(env):
-    from legged_fall.envs.rewards import TASK_TERMS
-
-    return {k: float(env.rewards.episode_sums[k][0]) for k in TASK_TERMS}
+    return {k: float(env.rewards.episode_sums[k][0]) for k in env.rewards.window_terms}
 
 
 def _task_terms_at_step(env, step: int) -> dict[str, float]:
@@ -209,9 +207,8 @@ def test_standing_on_the_feet_is_no_body_collision():
     weight = float(env.sim.masses().sum()) * 9.81
     assert float(env.sim.state.foot_force[0, :, 2].sum()) == pytest.approx(weight, rel=0.05)
     legs = [alma.DAMAGE_BODIES.index(b) for b in alma.THIGH_BODIES + alma.SHANK_BODIES]
-    assert float(env.contact_impulse[:, legs].abs().max()) < 1e-6  # the shanks' foot spheres are not in B
-    # what remains is the tucked arm resting on the base (a self-contact of a few N)
-    assert float(env.rewards.episode_sums["body_collision"][0]) > -0.5  # lying on the belly: about -40
+    assert float(env.damage.contact_impulse[:, legs].abs().max()) < 1e-6  # the shanks' foot spheres are not in B
+    assert float(env.rewards.episode_sums["body_collision"][0]) == 0.0  # the tucked arm on the base is self-contact
 
 
 def test_a_limp_fall_onto_the_base_is_a_body_collision():
@@ -220,7 +217,7 @@ def test_a_limp_fall_onto_the_base_is_a_body_collision():
     peak = 0.0
     for _ in range(80):
         env.step(torch.zeros(1, 18))
-        peak = max(peak, float(env.last_base_impulse[0]))
+        peak = max(peak, float(env.damage.base_impulse[0]))
     assert peak > 1.0  # N s in one policy step: the base hits the ground
 
 
@@ -237,14 +234,15 @@ def test_smoothness_and_damage_terms_on_hand_built_values():
     env.joint_acc = torch.full((2, 18), 100.0)
     assert r._reward_joint_acceleration().tolist() == [180000.0, 180000.0]
     nb = len(alma.DAMAGE_BODIES)
-    env.contact_impulse = torch.zeros(2, nb, 3)
-    env.contact_impulse[0, 0] = torch.tensor([0.0, 3.0, 4.0])  # 5 N s on the base
+    damage = env.damage
+    damage.contact_impulse = torch.zeros(2, nb, 3)
+    damage.contact_impulse[0, 0] = torch.tensor([0.0, 3.0, 4.0])  # 5 N s on the base
     assert r._reward_body_collision().tolist() == [25.0, 0.0]
-    env.net_force = torch.zeros(2, nb, 3)
-    env.net_force[1, 2] = torch.tensor([6.0, 8.0, 0.0])
+    damage.net_force = torch.zeros(2, nb, 3)
+    damage.net_force[1, 2] = torch.tensor([6.0, 8.0, 0.0])
     assert r._reward_momentum_change().tolist() == [0.0, 10.0]
-    env.net_impulse = torch.ones(2, nb, 3)
-    env.last_net_impulse = torch.zeros(2, nb, 3)
+    damage.net_impulse = torch.ones(2, nb, 3)
+    damage.last_net_impulse = torch.zeros(2, nb, 3)
     assert r._reward_body_yank().tolist() == [3.0 * nb, 3.0 * nb]
 
 
@@ -276,7 +274,7 @@ with torch.inference_mode():
     for _ in range(20):
         obs, reward, _, _ = env.step(torch.rand(4, env.num_actions, generator=actions) - 0.5)
 print(repr([round(v, 6) for v in obs["policy"].flatten().tolist() + reward.tolist()
-            + env.actuators.groups[1][1].friction.flatten().tolist()]))
+            + env.actuators["arm"].friction.flatten().tolist()]))
 """
 
 

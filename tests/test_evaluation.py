@@ -91,7 +91,7 @@ def test_freeze_holds_the_pose_captured_when_the_actuators_come_back():
     # most joints stay within a few hundredths of a radian under the robot's weight; a joint the robot
     # lies on is pushed further, so the median, not the max
     assert float(error.median()) < 0.15
-    legs = env.actuators.groups[0][1]
+    legs = env.actuators["legs"]
     assert (legs.kp, legs.kd) == (80.0, 2.0)  # the SEA's outer loop runs at the freeze gains
 
 

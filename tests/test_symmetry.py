@@ -199,7 +199,7 @@ def mirrored_pair_errors(task, steps=20, seed=0):
     qvel[1, 6:] = sign * qvel[0, 6:][perm]
     env.sim.reset(qpos=qpos, qvel=qvel)
     env._refresh_state()
-    env.damage_contact_force = env._damage_contact_force()
+    env.damage.reset(torch.arange(2))
     env.actuators.reset(torch.arange(2))
     env.episode_length_buf[:] = 0
     env.disabled_steps[:] = 0

@@ -31,19 +31,24 @@ def make_actuator(cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, d
 
 
 class JointActuators:
-    """The robot's drives: one Actuator per joint group, assembled into the full (N, 18) torque."""
+    """The robot's drives: one Actuator per named joint group, assembled into the full (N, J) torque."""
 
-    def __init__(self, groups: list[tuple[slice, Actuator]]) -> None:
-        self.groups = groups
+    def __init__(self, groups: dict[str, tuple[slice, Actuator]]) -> None:
+        self.groups = groups  # group name -> (its joints' columns, its actuator)
+
+    def __getitem__(self, group: str) -> Actuator:
+        if group not in self.groups:
+            raise KeyError(f"no actuator group {group!r}; the robot's groups are {sorted(self.groups)}")
+        return self.groups[group][1]
 
     def compute(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
         tau = torch.empty_like(q)
-        for joints, actuator in self.groups:
+        for joints, actuator in self.groups.values():
             tau[:, joints] = actuator.compute(q_target[:, joints], q[:, joints], qd[:, joints])
         return tau
 
     def reset(self, env_ids: torch.Tensor) -> None:
-        for _, actuator in self.groups:
+        for _, actuator in self.groups.values():
             actuator.reset(env_ids)
 
 

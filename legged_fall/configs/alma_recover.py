@@ -42,6 +42,7 @@ class AlmaRecoverCfg(BaseConfig):
         joint_pos_noise = 0.6  # rad around the default stance, clipped to the joint limits
         joint_vel_range = [-2.0, 2.0]  # rad/s
         actuators_disabled_s = [0.04, 1.5]  # zero torque for this long at the episode's start (paper)
+        sampler = "legged_fall.envs.resets:sample_fall_states"  # draws the start states from these ranges
         max_self_penetration = 0.005  # m; joint draws that put links deeper into each other are redrawn
 
     class control:
@@ -96,8 +97,11 @@ class AlmaRecoverCfg(BaseConfig):
         Squared terms use impulses so that an impact of a few kN weighs like the task terms, not 1e4 more.
         """
 
+        terms_class = "legged_fall.envs.rewards:RecoveryRewards"  # holds the _reward_<name> terms
         task_window_s = 2.0  # task rewards only in the last 2 s
-        target_pose = "stand"  # joint configuration of the stand_joint_position term (resources/robots/alma)
+        task_window_terms = ["stand_joint_position", "base_height", "base_orientation"]  # the time-variant terms
+        # target of the stand_joint_position term: a pose of resources/robots/alma, or {joint: angle} on the stance
+        target_pose = "stand"
         target_base_height = 0.5  # m; the base-height reward is maximal at or above it
         # The paper gives neither kernel width. 0.04 m^2 still pays 0.1 of the height term to a base lying
         # 0.3 m short (0.01 paid nothing below 0.3 m); 0.1 rad^2 pays a robot on its side with its legs in
@@ -162,7 +166,9 @@ class AlmaRecoverCfg(BaseConfig):
     class success:
         """The paper's success criterion at the horizon."""
 
+        criterion = "legged_fall.envs.success:holds_still"  # (env) -> (N,) bool, reads the thresholds below
         min_base_height = 0.5  # m
+        max_base_height = None  # m, checked when set (a crouch)
         max_joint_speed = 0.01  # rad/s
         max_base_tilt = None  # rad from upright, checked when set (the resting tasks)
 

@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-import math
-
 import torch
 from rsl_rl.env import VecEnv
+from rsl_rl.utils import resolve_callable
 from tensordict import TensorDict
 
 from legged_fall.actuators import JointActuators, make_actuator
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
 from legged_fall.envs.curriculum import FadingCurriculum
+from legged_fall.envs.damage import DamageMeter
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
-from legged_fall.envs.resets import sample_fall_states
-from legged_fall.envs.rewards import RecoveryRewards
 from legged_fall.sim.batched import BatchedSim
 from legged_fall.utils.math import projected_gravity
 from resources.robots import alma
@@ -39,23 +37,25 @@ class FallRecoveryEnv(VecEnv):
             raise ValueError(f"sim.dt={cfg.sim.dt} but the MuJoCo scene steps at {self.sim.dt} s; edit scene.xml")
         self.num_joints = alma.NUM_JOINTS
         self.default_joint_pos = torch.tensor(alma.default_joint_pos(), device=self.device)
-        self.target_joint_pos = torch.tensor(alma.pose(cfg.rewards.target_pose), device=self.device)
+        self.target_joint_pos = torch.tensor(target_pose(cfg.rewards.target_pose), device=self.device)
+        self.sample_falls = resolve_callable(cfg.init_state.sampler)
+        self.success_criterion = resolve_callable(cfg.success.criterion)
         self.joint_limits = torch.tensor(self.sim.model.jnt_range[1:], dtype=torch.float, device=self.device)
         unlimited = torch.tensor(self.sim.model.jnt_limited[1:] == 0, device=self.device)
         self.joint_limits[unlimited] = torch.tensor([-torch.pi, torch.pi], device=self.device)
-        # the policy drives all 18 joints, or only the legs with the arm held at its default (tucked) pose
+        # the policy drives every joint, or one joint group with the others held at their default pose
         self.actuated = torch.arange(self.num_joints, device=self.device)
-        if cfg.control.actuated_joints == "legs":
-            self.actuated = self.actuated[: len(alma.LEG_JOINTS)]
+        if cfg.control.actuated_joints in alma.JOINT_GROUPS:
+            group = alma.JOINT_GROUPS[cfg.control.actuated_joints]
+            self.actuated = torch.tensor([alma.JOINT_NAMES.index(j) for j in group], device=self.device)
         elif cfg.control.actuated_joints != "all":
-            raise ValueError(f"control.actuated_joints must be 'all' or 'legs', not {cfg.control.actuated_joints!r}")
+            raise ValueError(f"control.actuated_joints must be 'all' or a joint group {sorted(alma.JOINT_GROUPS)}, "
+                             f"not {cfg.control.actuated_joints!r}")
         self.num_actions = len(self.actuated)
         self.actuators = self._make_actuators()
         self.randomization = DomainRandomization(cfg.domain_rand, self.sim, self.generator_cpu())
         self.curriculum = FadingCurriculum(cfg.curriculum)
-        self.rewards = RecoveryRewards(self)
-        self.damage_ids = torch.tensor([alma.ROBOT_BODIES.index(b) for b in alma.DAMAGE_BODIES], device=self.device)
-        self.shank_slots = torch.tensor([alma.DAMAGE_BODIES.index(b) for b in alma.SHANK_BODIES], device=self.device)
+        self.rewards = resolve_callable(cfg.rewards.terms_class)(self)
         self._init_buffers()
         self.reset()
 
@@ -65,31 +65,30 @@ class FallRecoveryEnv(VecEnv):
         return torch.Generator().manual_seed(seed)
 
     def _make_actuators(self) -> JointActuators:
-        n_legs = len(alma.LEG_JOINTS)
-        groups = [
-            (slice(0, n_legs), make_actuator(self.cfg.actuators.legs, alma.LEG_JOINTS, self.num_envs, self.sim.dt,
-                                             self.device, self.generator)),
-            (slice(n_legs, self.num_joints), make_actuator(self.cfg.actuators.arm, alma.ARM_JOINTS, self.num_envs,
-                                                           self.sim.dt, self.device, self.generator)),
-        ]
+        """One actuator per joint group of the robot, of the model its actuators.<group> config section names."""
+        groups = {}
+        for name, joints in alma.JOINT_GROUPS.items():
+            if not hasattr(self.cfg.actuators, name):
+                raise ValueError(f"the robot's joint group {name!r} has no actuators.{name} config section")
+            first = alma.JOINT_NAMES.index(joints[0])
+            columns = slice(first, first + len(joints))
+            if alma.JOINT_NAMES[columns] != joints:
+                raise ValueError(f"joint group {name!r} must be consecutive in the model's joint order")
+            groups[name] = (columns, make_actuator(getattr(self.cfg.actuators, name), joints, self.num_envs,
+                                                   self.sim.dt, self.device, self.generator))
         return JointActuators(groups)
 
     def _init_buffers(self) -> None:
-        n, dev, nb = self.num_envs, self.device, len(alma.DAMAGE_BODIES)
+        n, dev = self.num_envs, self.device
         self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
         self.disabled_steps = torch.zeros(n, dtype=torch.long, device=dev)
         self.actions = torch.zeros(n, self.num_actions, device=dev)
         self.last_actions = torch.zeros_like(self.actions)
         self.torques = torch.zeros(n, self.num_joints, device=dev)
         self.joint_targets = self.default_joint_pos.repeat(n, 1)  # q* of the last policy step
-        self.contact_impulse = torch.zeros(n, nb, 3, device=dev)
-        self.net_force = torch.zeros(n, nb, 3, device=dev)
-        self.net_impulse = torch.zeros(n, nb, 3, device=dev)
-        self.last_net_impulse = torch.zeros_like(self.net_impulse)
-        self.damage_contact_force = torch.zeros(n, nb, 3, device=dev)
-        self.last_base_impulse = torch.zeros(n, device=dev)
-        self.peak_joint_force = torch.zeros(n, self.num_joints, device=dev)  # N, largest over the policy step
-        self.masses = self._damage_masses()
+        self.damage = DamageMeter(self.sim, [alma.ROBOT_BODIES.index(b) for b in alma.DAMAGE_BODIES],
+                                  [alma.DAMAGE_BODIES.index(b) for b in alma.SHANK_BODIES], self.cfg.sim.decimation,
+                                  dev)
         self.robot_weight = self._robot_weight()
         self.unstable_resets = 0
         self._refresh_state()
@@ -110,10 +109,6 @@ class FallRecoveryEnv(VecEnv):
         self.base_ang_vel = s.base_ang_vel.float()
         self.joint_acc = s.joint_acc.float()
 
-    def _damage_masses(self) -> torch.Tensor:
-        """(N, |B|) masses of the bodies of B, with each env's randomised base mass."""
-        return self.sim.masses().float()[:, self.damage_ids.cpu()].to(self.device)
-
     def _robot_weight(self) -> torch.Tensor:
         """(N,) weight of each env's robot with its randomised base mass (N)."""
         return self.sim.masses().float().sum(-1).to(self.device) * float(-self.sim.model.opt.gravity[2])
@@ -124,16 +119,6 @@ class FallRecoveryEnv(VecEnv):
         force = torch.zeros(self.num_envs, 3, device=self.device)
         force[:, 2] = lift
         self.sim.set_base_force(force)
-
-    def _damage_contact_force(self) -> torch.Tensor:
-        """(N, |B|, 3) contact force from the ground on the bodies of B, without the foot spheres on the shanks.
-
-        Self-contact is left out: the arm wedged between the base and a hip drive is squeezed by solver forces of
-        20-30 kN that cancel inside the robot, 1,000+ N s a step for 25 steps, one step worth 400 of full task reward.
-        """
-        force = self.sim.state.ground_force.float()[:, self.damage_ids]
-        force[:, self.shank_slots] -= self.sim.state.foot_force.float()
-        return force
 
     @property
     def actuators_enabled(self) -> torch.Tensor:
@@ -156,32 +141,23 @@ class FallRecoveryEnv(VecEnv):
         target[:, self.actuated] += self.cfg.control.action_scale * self.actions
         self.joint_targets = target
         enabled = self.actuators_enabled.float().unsqueeze(-1)
-        self.contact_impulse.zero_()
-        self.net_force.zero_()
-        self.peak_joint_force.zero_()
+        self.damage.begin_step()
         self._apply_assistance()
         unstable = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
-        sim_dt, decimation = self.sim.dt, self.cfg.sim.decimation
-        for _ in range(decimation):
+        for _ in range(self.cfg.sim.decimation):
             torque = self.actuators.compute(target, self.joint_pos, self.joint_vel) * enabled
             unstable |= self.sim.step(torque)
             self.torques = torque
             self._refresh_joints()
-            self.damage_contact_force = self._damage_contact_force()
-            self.contact_impulse += self.damage_contact_force * sim_dt
-            acc = self.sim.body_linear_acc().float()[:, self.damage_ids]
-            self.net_force += self.masses.unsqueeze(-1) * acc / decimation
-            joint_force = self.sim.state.joint_force.norm(dim=-1).float()
-            self.peak_joint_force = torch.maximum(self.peak_joint_force, joint_force)
+            self.damage.add_physics_step()
         self._refresh_state()
-        self.net_impulse = self.net_force * self.dt
-        self.last_base_impulse = self.contact_impulse[:, 0].norm(dim=-1)  # B[0] is the base
+        self.damage.end_step()
         self.episode_length_buf += 1
         self.curriculum.step()
 
         reward = self.rewards.compute()
         self.last_actions = self.actions.clone()
-        self.last_net_impulse = self.net_impulse.clone()
+        self.damage.after_rewards()
         horizon = self.episode_length_buf >= self.max_episode_length
         done = horizon | unstable
         # whether the action just taken drove the joints (the drives were on), before resets clear the counters
@@ -200,12 +176,8 @@ class FallRecoveryEnv(VecEnv):
         return self.obs, reward, done.float(), extras
 
     def success(self) -> torch.Tensor:
-        """(N,) the paper's criterion: base above min height and every joint slower than max speed."""
-        c = self.cfg.success
-        ok = (self.base_height > c.min_base_height) & (self.joint_vel.abs().max(dim=-1).values < c.max_joint_speed)
-        if c.max_base_tilt is not None:
-            ok &= -self.projected_gravity[:, 2] > math.cos(c.max_base_tilt)
-        return ok
+        """(N,) whether each env meets the task's success criterion (success.criterion) now."""
+        return self.success_criterion(self)
 
     def _episode_log(self, done_ids: torch.Tensor, horizon: torch.Tensor, unstable: torch.Tensor) -> dict:
         """Per-term reward sums of the finished episodes, success rate and final height at the horizon."""
@@ -229,7 +201,6 @@ class FallRecoveryEnv(VecEnv):
     def reset_idx(self, env_ids: torch.Tensor) -> None:
         """Start new episodes in env_ids: randomise the model, draw a fall, clear the per-env state."""
         self.randomization.apply(env_ids)
-        self.masses[env_ids] = self._damage_masses()[env_ids]
         self.robot_weight[env_ids] = self._robot_weight()[env_ids]
         falls = self._sample_falls(env_ids)
         self.sim.lift_above_ground(env_ids)
@@ -238,11 +209,9 @@ class FallRecoveryEnv(VecEnv):
         self.actions[env_ids] = 0.0
         self.last_actions[env_ids] = 0.0
         self.torques[env_ids] = 0.0
-        self.net_impulse[env_ids] = 0.0
-        self.last_net_impulse[env_ids] = 0.0
         self.actuators.reset(env_ids)
         self._refresh_state()
-        self.damage_contact_force = self._damage_contact_force()
+        self.damage.reset(env_ids)
 
     def _sample_falls(self, env_ids: torch.Tensor, tries: int = 5):
         """Draw falls into env_ids; redraw those whose random joint angles put one link inside another.
@@ -250,7 +219,7 @@ class FallRecoveryEnv(VecEnv):
         Interpenetrating links would be pushed apart by an enormous contact impulse at the first step.
         Envs still in self-contact after the last try start from the default joint angles, which are free.
         """
-        falls = sample_fall_states(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
+        falls = self.sample_falls(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
                                    self.dt, self.generator)
         standing = torch.rand(len(env_ids), generator=self.generator, device=self.device) < \
             self.curriculum.value("standing_fraction")
@@ -265,7 +234,7 @@ class FallRecoveryEnv(VecEnv):
             if attempt == tries - 1:
                 falls.qpos[pending, 7:] = self.default_joint_pos
             else:
-                redraw = sample_fall_states(self.cfg.init_state, len(pending), self.default_joint_pos,
+                redraw = self.sample_falls(self.cfg.init_state, len(pending), self.default_joint_pos,
                                             self.joint_limits, self.dt, self.generator)
                 falls.qpos[pending, 7:] = redraw.qpos[:, 7:]
         return falls
@@ -283,8 +252,26 @@ class FallRecoveryEnv(VecEnv):
         self.generator.set_state(state["generator"])
         self.randomization.generator.set_state(state["randomization_generator"])
 
-    def set_pd_gains(self, leg_kp: float, leg_kd: float, arm_kp: float, arm_kd: float) -> None:
-        """Replace the drives' joint PD gains (the freeze and damp baselines)."""
-        (_, legs), (_, arm) = self.actuators.groups
-        legs.set_gains(leg_kp, leg_kd)
-        arm.set_gains(arm_kp, arm_kd)
+    def reseed(self, seed: int) -> None:
+        """Make the next reset draw the falls, drive parameters and model randomisation of `seed`."""
+        self.generator.manual_seed(seed)
+        self.randomization.generator.manual_seed(seed + 1)
+
+    def actions_holding(self, joint_targets: torch.Tensor) -> torch.Tensor:
+        """(N, num_actions) the actions whose joint targets q* are the given (N, 18) joint positions."""
+        return (joint_targets - self.default_joint_pos)[:, self.actuated] / self.cfg.control.action_scale
+
+    def set_pd_gains(self, gains: dict[str, tuple[float, float]]) -> None:
+        """Replace the joint PD gains (kp, kd) of the named drive groups (the freeze and damp baselines)."""
+        for group, (kp, kd) in gains.items():
+            self.actuators[group].set_gains(kp, kd)
+
+
+def target_pose(pose: str | dict[str, float]) -> list[float]:
+    """A task's target joint configuration: one of the robot's named poses, or {joint: angle} on top of the stance."""
+    if isinstance(pose, str):
+        return alma.pose(pose)
+    unknown = sorted(set(pose) - set(alma.JOINT_NAMES))
+    if unknown:
+        raise KeyError(f"rewards.target_pose names unknown joints {unknown}; ALMA's are {list(alma.JOINT_NAMES)}")
+    return [float(pose.get(j, q)) for j, q in zip(alma.JOINT_NAMES, alma.default_joint_pos())]

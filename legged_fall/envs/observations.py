@@ -50,7 +50,7 @@ def compute_observations(env: FallRecoveryEnv) -> TensorDict:
         policy = state
     s = env.sim.state
     foot_contact = s.foot_force.norm(dim=-1).float() > CONTACT_THRESHOLD
-    body_contact = env.damage_contact_force.norm(dim=-1) > CONTACT_THRESHOLD
+    body_contact = env.damage.contact_force.norm(dim=-1) > CONTACT_THRESHOLD
     base_lin_vel = quat_rotate_inverse(env.base_quat, s.base_lin_vel.float())
     privileged = torch.cat(
         [foot_contact.float(), body_contact.float(), base_lin_vel, s.base_pos[:, 2:3].float()], dim=-1

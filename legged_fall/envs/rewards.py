@@ -1,4 +1,8 @@
-"""The paper's reward terms as _reward_<name> methods; a term is active when its config scale is non-zero."""
+"""The paper's reward terms as _reward_<name> methods; a term is active when its config scale is non-zero.
+
+A task with terms of its own subclasses RecoveryRewards beside its config and names the subclass in
+rewards.terms_class; rewards.task_window_terms lists the terms that count only in the task window.
+"""
 
 from __future__ import annotations
 
@@ -11,10 +15,6 @@ from legged_fall.configs.base_config import to_dict
 if TYPE_CHECKING:
     from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
 
-# Time-variant task terms: they count only in the last task_window_s of the episode.
-TASK_TERMS = ("stand_joint_position", "base_height", "base_orientation")
-
-
 class RecoveryRewards:
     """Sums the active terms, each scaled by its weight times the policy step, and keeps per-term episode sums."""
 
@@ -26,6 +26,10 @@ class RecoveryRewards:
         if missing:
             known = sorted(m[len("_reward_"):] for m in dir(self) if m.startswith("_reward_"))
             raise ValueError(f"reward scale(s) {missing} have no _reward_<name> term; known terms: {known}")
+        unknown = sorted(set(self.cfg.task_window_terms) - set(scales))
+        if unknown:
+            raise ValueError(f"rewards.task_window_terms {unknown} have no scale in rewards.scales: {sorted(scales)}")
+        self.window_terms = frozenset(self.cfg.task_window_terms)
         self.scales = {name: scale * env.dt * self.cfg.return_scale for name, scale in scales.items() if scale != 0}
         self.terms = {name: getattr(self, f"_reward_{name}") for name in self.scales}
         self.task_window_steps = int(round(self.cfg.task_window_s / env.dt))
@@ -46,7 +50,7 @@ class RecoveryRewards:
         total = torch.zeros(self.env.num_envs, device=self.env.device)
         for name, term in self.terms.items():
             value = term() * self.scales[name] * enabled
-            if name in TASK_TERMS:
+            if name in self.window_terms:
                 value = value * window
             self.episode_sums[name] += value
             total += value
@@ -75,14 +79,14 @@ class RecoveryRewards:
 
     # -- time-invariant damage terms over the set B ----------------------------------------------
     def _reward_body_collision(self) -> torch.Tensor:
-        return torch.sum(self.env.contact_impulse.square().sum(-1), dim=-1)
+        return torch.sum(self.env.damage.contact_impulse.square().sum(-1), dim=-1)
 
     def _reward_momentum_change(self) -> torch.Tensor:
-        return torch.sum(self.env.net_force.norm(dim=-1), dim=-1)
+        return torch.sum(self.env.damage.net_force.norm(dim=-1), dim=-1)
 
     def _reward_body_yank(self) -> torch.Tensor:
-        env = self.env
-        return torch.sum((env.net_impulse - env.last_net_impulse).square().sum(-1), dim=-1)
+        damage = self.env.damage
+        return torch.sum((damage.net_impulse - damage.last_net_impulse).square().sum(-1), dim=-1)
 
     # -- smoothness terms ----------------------------------------------------------------------
     def _reward_action_rate(self) -> torch.Tensor:

@@ -37,10 +37,10 @@ class FreezeController(Controller):
     name = "freeze"
 
     def __init__(self, leg_kp: float, leg_kd: float, arm_kp: float, arm_kd: float) -> None:
-        self.gains = (leg_kp, leg_kd, arm_kp, arm_kd)
+        self.gains = {"legs": (leg_kp, leg_kd), "arm": (arm_kp, arm_kd)}
 
     def start(self, env) -> None:
-        env.set_pd_gains(*self.gains)
+        env.set_pd_gains(self.gains)
         self.captured = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
         self.hold = env.joint_pos.clone()
 
@@ -48,7 +48,7 @@ class FreezeController(Controller):
         capture = env.actuators_enabled & ~self.captured
         self.hold[capture] = env.joint_pos[capture]
         self.captured |= capture
-        return (self.hold - env.default_joint_pos)[:, env.actuated] / env.cfg.control.action_scale
+        return env.actions_holding(self.hold)
 
 
 class DampController(Controller):
@@ -60,7 +60,7 @@ class DampController(Controller):
         self.leg_kd, self.arm_kd = leg_kd, arm_kd
 
     def start(self, env) -> None:
-        env.set_pd_gains(0.0, self.leg_kd, 0.0, self.arm_kd)
+        env.set_pd_gains({"legs": (0.0, self.leg_kd), "arm": (0.0, self.arm_kd)})
 
     def act(self, env, obs: TensorDict) -> torch.Tensor:
         return torch.zeros(env.num_envs, env.num_actions, device=env.device)

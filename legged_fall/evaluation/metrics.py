@@ -8,6 +8,9 @@ import numpy as np
 import torch
 
 from legged_fall.evaluation import landing
+from resources.robots import alma
+
+LEG_COLUMNS = [alma.JOINT_NAMES.index(j) for j in alma.JOINT_GROUPS["legs"]]
 
 IMPULSE_FLOOR = 0.05  # N s; base impulses below this are not expected to damage the base (paper)
 
@@ -56,7 +59,7 @@ class Recorder:
         self.success = None
         # the episodes' disabled periods (at the horizon the env has already reset to the next episode's)
         self.disabled_steps = env.disabled_steps.clone()
-        self.base_mass = env.masses[:, 0].clone()  # this episode's randomised base mass
+        self.base_mass = env.damage.masses[:, 0].clone()  # this episode's randomised base mass
         self.steps = 0  # policy steps recorded
         self.landing_gz = torch.full((env.num_envs,), float("nan"), device=env.device)
         self.landed = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
@@ -79,9 +82,9 @@ class Recorder:
         env = self.env
         active = self.steps >= self.disabled_steps  # whether the drives acted in the step just taken
         self.steps += 1
-        self.rows["base_impulse"].append(env.last_base_impulse.clone())
-        self.rows["base_acc"].append(env.net_force[:, 0].norm(dim=-1) / self.base_mass)
-        self.rows["joint_force"].append(env.peak_joint_force.max(dim=-1).values)
+        self.rows["base_impulse"].append(env.damage.base_impulse)
+        self.rows["base_acc"].append(env.damage.net_force[:, 0].norm(dim=-1) / self.base_mass)
+        self.rows["joint_force"].append(env.damage.peak_joint_force.max(dim=-1).values)
         height = env.base_height.clone()
         end = extras.get("episode_end")
         if end is not None:  # the env has already reset these: take their state at the horizon
@@ -173,7 +176,7 @@ def summarize(b: EpisodeBatch) -> dict:
         "success_rate": float(b.success.mean()),
         "episode_return_mean": float(b.episode_return.mean()),
         "mean_abs_torque_Nm": b.mean_abs_torque.mean(axis=0).round(3).tolist(),
-        "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, :12].mean()),
+        "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, LEG_COLUMNS].mean()),
         "final_base_height_mean_m": float(b.base_height[:, -1].mean()),
         **{part: damage_figures(b, masks[part]) for part, _ in PARTS},
         "landing": landing.success_by_landing(b.landing, b.success),

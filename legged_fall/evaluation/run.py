@@ -9,19 +9,13 @@ from legged_fall.evaluation.controllers import Controller
 from legged_fall.evaluation.metrics import EpisodeBatch, Recorder
 
 
-def reseed(env, seed: int) -> None:
-    """Make the next reset draw the falls and parameters of `seed`, whatever ran before."""
-    env.generator.manual_seed(seed)  # the falls and the actuators' per-episode parameters
-    env.randomization.generator.manual_seed(seed + 1)
-
-
 def evaluate_controller(env, controller: Controller, episodes: int, seed: int, progress: tqdm | None = None
                         ) -> EpisodeBatch:
     """Run `episodes` full episodes (in batches of env.num_envs) under controller."""
     batches = []
     for b in range((episodes + env.num_envs - 1) // env.num_envs):
         with torch.inference_mode():
-            reseed(env, seed + 1000 * b)
+            env.reseed(seed + 1000 * b)
             obs = env.reset()
             controller.start(env)
             recorder = Recorder(env)

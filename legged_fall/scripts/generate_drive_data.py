@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from legged_fall.actuators.drive_log import NETWORK_SAMPLE_RATE, DriveLog, save_drive_log
-from legged_fall.actuators.drive_rig import Links, run_rig
+from legged_fall.actuator_training.drive_log import NETWORK_SAMPLE_RATE, DriveLog, save_drive_log
+from legged_fall.actuator_training.drive_rig import Links, run_rig
 from legged_fall.actuators.sea import SEADrive, SEAParams
 from legged_fall.utils.math import uniform
 

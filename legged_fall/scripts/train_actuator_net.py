@@ -5,7 +5,7 @@
 Holds out whole 2 s segments of single joints for validation, prints train/validation RMS torque error
 next to the ideal PD (Kp 80, Kd 2, and least-squares Kp/Kd), and writes DIR/anydrive_sea_net.pt
 (TorchScript, input scaling inside) and DIR/anydrive_sea_net.png (predicted vs measured on held-out data).
-The loss also pays for closed-loop instability on light links (legged_fall/actuators/drive_stability.py);
+The loss also pays for closed-loop instability on light links (legged_fall/actuator_training/drive_stability.py);
 the worst closed-loop spectral radius over those links is printed at the end (below 1 is stable).
 To ship a network, --out resources/actuator_nets.
 """
@@ -19,9 +19,9 @@ from pathlib import Path
 import matplotlib
 import torch
 
-from legged_fall.actuators.drive_fit import fit_pd, ideal_pd_torque, predict, rms, segment_split, train_network
-from legged_fall.actuators.drive_log import history_lags, load_drive_log, training_pairs
-from legged_fall.actuators.drive_stability import StabilityPenalty, spectral_radius
+from legged_fall.actuator_training.drive_fit import fit_pd, ideal_pd_torque, predict, rms, segment_split, train_network
+from legged_fall.actuator_training.drive_log import history_lags, load_drive_log, training_pairs
+from legged_fall.actuator_training.drive_stability import StabilityPenalty, spectral_radius
 from legged_fall.actuators.net_model import HISTORY_S, TORQUE_HOLD_S, save_network
 from resources.robots import alma
 
@@ -55,7 +55,7 @@ def plot_validation(path: Path, time_s: torch.Tensor, measured: torch.Tensor, ne
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--data", type=Path, required=True, help="drive log .npz (legged_fall.actuators.drive_log)")
+    parser.add_argument("--data", type=Path, required=True, help="drive log .npz (actuator_training/drive_log.py)")
     parser.add_argument("--out", type=Path, required=True, help="output folder (resources/actuator_nets ships it)")
     parser.add_argument("--epochs", type=int, default=20)
     parser.add_argument("--no-stability", action="store_true", help="train on the torque error alone")

@@ -14,6 +14,8 @@ LEGS = ("LF", "RF", "LH", "RH")
 LEG_JOINTS = tuple(f"{leg}_{j}" for leg in LEGS for j in ("HAA", "HFE", "KFE"))
 ARM_JOINTS = ("SH_ROT", "SH_FLE", "EL_FLE", "FA_ROT", "WR_FLE", "WR_ROT")
 JOINT_NAMES = LEG_JOINTS + ARM_JOINTS
+# the drive groups, each driven by one actuator model (the env config's actuators.<group>)
+JOINT_GROUPS = {"legs": LEG_JOINTS, "arm": ARM_JOINTS}
 NUM_JOINTS = len(JOINT_NAMES)
 
 BASE_BODY = "base"

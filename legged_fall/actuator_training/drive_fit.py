@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import torch
 
-from legged_fall.actuators.drive_stability import StabilityPenalty
+from legged_fall.actuator_training.drive_stability import StabilityPenalty
 from legged_fall.actuators.ideal_pd import IdealPD
 from legged_fall.actuators.net_model import HISTORY_S, TORQUE_HOLD_S, ScaledMLP
 from resources.robots import alma

@@ -45,7 +45,7 @@ TIME_JITTER = 0.05
 
 
 class DriveLogError(ValueError):
-    """A drive log file that does not follow the format of legged_fall.actuators.drive_log."""
+    """A drive log file that does not follow the format of legged_fall.actuator_training.drive_log."""
 
 
 @dataclass
@@ -91,7 +91,7 @@ def load_drive_log(path: Path, expected_rate: float | None = NETWORK_SAMPLE_RATE
             arrays = {k: npz[k] for k in npz.files}
     except (OSError, ValueError, zipfile.BadZipFile) as err:
         raise DriveLogError(f"drive log {path} is not a readable .npz file ({err}); write it with numpy.savez "
-                            f"as described in legged_fall/actuators/drive_log.py") from err
+                            f"as described in legged_fall/actuator_training/drive_log.py") from err
     return validate(arrays, str(path), expected_rate)
 
 

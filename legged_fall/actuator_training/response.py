@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from legged_fall.actuator_training.drive_rig import Links, run_rig
 from legged_fall.actuators.base import Actuator
-from legged_fall.actuators.drive_rig import Links, run_rig
 
 
 @dataclass(frozen=True)
