@@ -17,6 +17,8 @@ from legged_fall.sim.model import _contact_force_sensor, build_spec, sensor_layo
 from resources.robots import alma
 from tests.test_env import make_env
 
+LEGS = alma.SPEC.columns("legs")
+
 
 def test_box_drop_impulse_equals_momentum_change_and_acc_peaks_at_landing():
     spec = mujoco.MjSpec.from_string("""<mujoco><option timestep="0.005" integrator="implicitfast"/>
@@ -164,7 +166,7 @@ def test_controlled_part_figures_of_a_hand_built_batch():
                acc=[[0.0, 100.0, 20.0, 1.0], [50.0, 5.0, 1.0, 2.0]],
                force=[[100.0, 900.0, 300.0, 200.0], [800.0, 400.0, 100.0, 100.0]],
                landing_gz=[0.9, -0.9], success=[False, True])
-    s = summarize(b)
+    s = summarize(b, LEGS)
     whole, part = s["whole_episode"], s["controlled_part"]
     assert (whole["steps"], part["steps"]) == (8, 5)
     assert whole["base_impulse_sum_mean_Ns"] == pytest.approx((12.01 + 10.0) / 2)
@@ -185,7 +187,7 @@ def test_controlled_part_figures_of_a_hand_built_batch():
                             "back": {"episodes": 1, "share": 0.5, "successes": 0, "success_rate": 0.0}}
     # an episode whose actuators never came back: no controlled step, landing "none"
     s = summarize(_batch(active=[[0, 0]], impulse=[[5.0, 1.0]], acc=[[1.0, 1.0]], force=[[1.0, 1.0]],
-                         landing_gz=[np.nan], success=[False]))
+                         landing_gz=[np.nan], success=[False]), LEGS)
     assert s["controlled_part"]["steps"] == 0 and s["controlled_part"]["base_impulse_sum_mean_Ns"] == 0.0
     assert s["controlled_part"]["peak_joint_force_mean_N"] is None
     assert s["landing"]["none"]["episodes"] == 1
@@ -221,7 +223,7 @@ def test_controlled_part_leaves_out_the_impact_with_the_drives_off():
     # pitched nose-down from 0.6 m, drives off for 0.6 s: the base's front face hits the ground and the robot
     # rocks to rest with the drives off, then lies nearly still under damp for the last 0.2 s
     b = _fall(0.0, [0.6, 0.6], height=0.6, seconds=0.8, controller=DampController(5.0, 5.0), pitch=1.4)
-    s = summarize(b)
+    s = summarize(b, LEGS)
     whole, part = s["whole_episode"], s["controlled_part"]
     assert (whole["steps"], part["steps"]) == (2 * 80, 2 * 20)
     assert part["base_impulse_sum_mean_Ns"] == pytest.approx(float(b.base_impulse[:, 60:].sum(axis=1).mean()))

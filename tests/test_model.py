@@ -43,9 +43,9 @@ def test_bad_model_file_raises_clear_error(tmp_path):
     bad = tmp_path / "broken.xml"
     bad.write_text("<mujoco><worldbody><body></mujoco>")
     with pytest.raises(ModelLoadError, match="broken.xml"):
-        compile_model(bad)
+        compile_model(scene_xml=bad)
     with pytest.raises(ModelLoadError, match="could not load"):
-        compile_model(tmp_path / "missing.xml")
+        compile_model(scene_xml=tmp_path / "missing.xml")
 
 
 def _stand_state(model, height=0.62):

@@ -159,9 +159,9 @@ STATE_TERMS = {"projected_gravity": slice(0, 3), "base_ang_vel": slice(3, 6), "j
                "joint_vel": slice(24, 42)}
 
 
-def symmetric_masses():
+def symmetric_masses(robot=alma.SPEC):
     """The shipped model with the centres of mass of the base and arm links moved onto the plane (<= 1 mm)."""
-    model = compile_model()
+    model = compile_model(robot)
     data = mujoco.MjData(model)
     data.qpos[3] = 1.0
     mujoco.mj_kinematics(model, data)

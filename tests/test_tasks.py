@@ -14,14 +14,14 @@ SMALL = ["env.env.num_envs=2", "env.sim.nthread=1", "env.curriculum.steps=0"]
 
 
 def test_a_target_pose_is_a_named_pose_or_joint_angles_on_top_of_the_stance():
-    assert target_pose("rest") == alma.pose("rest")
-    pose = target_pose({"LF_KFE": -1.0})
+    assert target_pose(alma.SPEC, "rest") == alma.pose("rest")
+    pose = target_pose(alma.SPEC, {"LF_KFE": -1.0})
     stance = alma.default_joint_pos()
     assert pose[alma.JOINT_NAMES.index("LF_KFE")] == -1.0
     assert [q for j, q in zip(alma.JOINT_NAMES, pose) if j != "LF_KFE"] == \
         [q for j, q in zip(alma.JOINT_NAMES, stance) if j != "LF_KFE"]
     with pytest.raises(KeyError, match="LF_KNEE"):
-        target_pose({"LF_KNEE": 1.0})
+        target_pose(alma.SPEC, {"LF_KNEE": 1.0})
 
 
 def test_a_task_window_term_without_a_scale_is_an_error_naming_the_scales():
@@ -63,3 +63,23 @@ def test_the_start_states_come_from_the_configured_sampler():
     env_cfg.init_state.sampler = upright_sampler
     env = make_env("alma_recover", env_cfg)
     assert calls and (-env.projected_gravity[:, 2] > 0.999).all()
+
+
+def test_the_arm_less_anymal_is_a_spec_and_a_config():
+    from legged_fall.evaluation.controllers import FreezeController
+    from legged_fall.evaluation.run import evaluate_controller
+
+    env_cfg, train_cfg = make_cfgs("anymal_recover", [*SMALL, "env.env.episode_length_s=0.2",
+                                                      "env.actuators.legs.model=sea"])  # the baselines' drives
+    env = make_env("anymal_recover", env_cfg)
+    model = env.sim.model
+    assert env.num_joints == env.num_actions == model.nu == 12
+    assert all(model.body(i).name not in alma.ARM_BODIES for i in range(model.nbody))
+    assert float(model.body_mass[1:].sum()) == pytest.approx(52.13, abs=0.01)  # ANYmal C without the arm's 9.16 kg
+    assert list(env.actuators.groups) == ["legs"]
+    assert env.obs["policy"].shape[-1] == 3 + 3 + 12 + 12 + 12
+    assert env.obs["privileged"].shape[-1] == 4 + 9 + 3 + 1  # feet, B without the arm, base velocity, height
+    assert train_cfg.algorithm.symmetry_cfg is None
+    # the deployed freeze baseline runs on it: only the legs' gains exist
+    batch = evaluate_controller(env, FreezeController(80.0, 2.0, 60.0, 5.0), 2, seed=0)
+    assert batch.mean_abs_torque.shape == (2, 12)

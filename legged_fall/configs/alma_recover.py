@@ -16,6 +16,8 @@ class AlmaRecoverCfg(BaseConfig):
         self.curriculum.steps = 0
         return self
 
+    robot = "alma"  # resources/robots: its spec names the model, joint groups, body sets and poses
+
     class env:
         num_envs = 256  # 2 CPU cores: ~13 k env steps/s end to end, so 256 envs x 48 steps is ~1 s an iteration
         # Horizon of the finite MDP. The paper does not give it; 6 s = up to 1.5 s with the actuators off,

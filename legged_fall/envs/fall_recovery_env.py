@@ -15,7 +15,8 @@ from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
 from legged_fall.sim.batched import BatchedSim
 from legged_fall.utils.math import projected_gravity
-from resources.robots import alma
+from resources.robots import get_robot
+from resources.robots.spec import RobotSpec
 
 
 class FallRecoveryEnv(VecEnv):
@@ -32,12 +33,14 @@ class FallRecoveryEnv(VecEnv):
         self.dt = cfg.sim.dt * cfg.sim.decimation
         self.max_episode_length = int(round(cfg.env.episode_length_s / self.dt))
         self.generator = torch.Generator(device=self.device).manual_seed(seed)
-        self.sim = BatchedSim(self.num_envs, cfg.sim.nthread, self.device, max_joint_vel=cfg.sim.max_joint_vel)
+        self.robot = get_robot(cfg.robot)
+        self.sim = BatchedSim(self.num_envs, cfg.sim.nthread, self.device, max_joint_vel=cfg.sim.max_joint_vel,
+                              robot=self.robot)
         if abs(self.sim.dt - cfg.sim.dt) > 1e-9:
             raise ValueError(f"sim.dt={cfg.sim.dt} but the MuJoCo scene steps at {self.sim.dt} s; edit scene.xml")
-        self.num_joints = alma.NUM_JOINTS
-        self.default_joint_pos = torch.tensor(alma.default_joint_pos(), device=self.device)
-        self.target_joint_pos = torch.tensor(target_pose(cfg.rewards.target_pose), device=self.device)
+        self.num_joints = self.robot.num_joints
+        self.default_joint_pos = torch.tensor(self.robot.default_joint_pos(), device=self.device)
+        self.target_joint_pos = torch.tensor(target_pose(self.robot, cfg.rewards.target_pose), device=self.device)
         self.sample_falls = resolve_callable(cfg.init_state.sampler)
         self.success_criterion = resolve_callable(cfg.success.criterion)
         self.joint_limits = torch.tensor(self.sim.model.jnt_range[1:], dtype=torch.float, device=self.device)
@@ -45,11 +48,11 @@ class FallRecoveryEnv(VecEnv):
         self.joint_limits[unlimited] = torch.tensor([-torch.pi, torch.pi], device=self.device)
         # the policy drives every joint, or one joint group with the others held at their default pose
         self.actuated = torch.arange(self.num_joints, device=self.device)
-        if cfg.control.actuated_joints in alma.JOINT_GROUPS:
-            group = alma.JOINT_GROUPS[cfg.control.actuated_joints]
-            self.actuated = torch.tensor([alma.JOINT_NAMES.index(j) for j in group], device=self.device)
+        groups = self.robot.joint_groups
+        if cfg.control.actuated_joints in groups:
+            self.actuated = self.actuated[self.robot.columns(cfg.control.actuated_joints)]
         elif cfg.control.actuated_joints != "all":
-            raise ValueError(f"control.actuated_joints must be 'all' or a joint group {sorted(alma.JOINT_GROUPS)}, "
+            raise ValueError(f"control.actuated_joints must be 'all' or a joint group {sorted(groups)}, "
                              f"not {cfg.control.actuated_joints!r}")
         self.num_actions = len(self.actuated)
         self.actuators = self._make_actuators()
@@ -67,15 +70,12 @@ class FallRecoveryEnv(VecEnv):
     def _make_actuators(self) -> JointActuators:
         """One actuator per joint group of the robot, of the model its actuators.<group> config section names."""
         groups = {}
-        for name, joints in alma.JOINT_GROUPS.items():
+        for name, joints in self.robot.joint_groups.items():
             if not hasattr(self.cfg.actuators, name):
                 raise ValueError(f"the robot's joint group {name!r} has no actuators.{name} config section")
-            first = alma.JOINT_NAMES.index(joints[0])
-            columns = slice(first, first + len(joints))
-            if alma.JOINT_NAMES[columns] != joints:
-                raise ValueError(f"joint group {name!r} must be consecutive in the model's joint order")
-            groups[name] = (columns, make_actuator(getattr(self.cfg.actuators, name), joints, self.num_envs,
-                                                   self.sim.dt, self.device, self.generator))
+            groups[name] = (self.robot.columns(name), make_actuator(getattr(self.cfg.actuators, name), joints,
+                                                                    self.num_envs, self.sim.dt, self.device,
+                                                                    self.generator))
         return JointActuators(groups)
 
     def _init_buffers(self) -> None:
@@ -86,8 +86,9 @@ class FallRecoveryEnv(VecEnv):
         self.last_actions = torch.zeros_like(self.actions)
         self.torques = torch.zeros(n, self.num_joints, device=dev)
         self.joint_targets = self.default_joint_pos.repeat(n, 1)  # q* of the last policy step
-        self.damage = DamageMeter(self.sim, [alma.ROBOT_BODIES.index(b) for b in alma.DAMAGE_BODIES],
-                                  [alma.DAMAGE_BODIES.index(b) for b in alma.SHANK_BODIES], self.cfg.sim.decimation,
+        robot = self.robot
+        self.damage = DamageMeter(self.sim, [robot.robot_bodies.index(b) for b in robot.damage_bodies],
+                                  [robot.damage_bodies.index(b) for b in robot.shank_bodies], self.cfg.sim.decimation,
                                   dev)
         self.robot_weight = self._robot_weight()
         self.unstable_resets = 0
@@ -258,7 +259,7 @@ class FallRecoveryEnv(VecEnv):
         self.randomization.generator.manual_seed(seed + 1)
 
     def actions_holding(self, joint_targets: torch.Tensor) -> torch.Tensor:
-        """(N, num_actions) the actions whose joint targets q* are the given (N, 18) joint positions."""
+        """(N, num_actions) the actions whose joint targets q* are the given (N, J) joint positions."""
         return (joint_targets - self.default_joint_pos)[:, self.actuated] / self.cfg.control.action_scale
 
     def set_pd_gains(self, gains: dict[str, tuple[float, float]]) -> None:
@@ -267,11 +268,11 @@ class FallRecoveryEnv(VecEnv):
             self.actuators[group].set_gains(kp, kd)
 
 
-def target_pose(pose: str | dict[str, float]) -> list[float]:
+def target_pose(robot: RobotSpec, pose: str | dict[str, float]) -> list[float]:
     """A task's target joint configuration: one of the robot's named poses, or {joint: angle} on top of the stance."""
     if isinstance(pose, str):
-        return alma.pose(pose)
-    unknown = sorted(set(pose) - set(alma.JOINT_NAMES))
+        return robot.pose(pose)
+    unknown = sorted(set(pose) - set(robot.joint_names))
     if unknown:
-        raise KeyError(f"rewards.target_pose names unknown joints {unknown}; ALMA's are {list(alma.JOINT_NAMES)}")
-    return [float(pose.get(j, q)) for j, q in zip(alma.JOINT_NAMES, alma.default_joint_pos())]
+        raise KeyError(f"rewards.target_pose names unknown joints {unknown}; {robot.name}'s are {robot.joint_names}")
+    return [float(pose.get(j, q)) for j, q in zip(robot.joint_names, robot.default_joint_pos())]

@@ -6,7 +6,6 @@ import torch
 
 from legged_fall.sim.batched import BatchedSim
 from legged_fall.utils.math import uniform
-from resources.robots import alma
 
 
 class DomainRandomization:
@@ -16,7 +15,7 @@ class DomainRandomization:
         self.cfg = cfg
         self.sim = sim
         self.generator = generator
-        self.base_id = sim.model.body(alma.BASE_BODY).id
+        self.base_id = sim.model.body(sim.robot.base_body).id
         self.default_base_mass = float(sim.model.body_mass[self.base_id])
 
     def apply(self, env_ids: torch.Tensor) -> None:

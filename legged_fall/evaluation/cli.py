@@ -76,8 +76,8 @@ def evaluate(args: argparse.Namespace) -> Path:
             env, controller = build(name)
             bar.set_postfix_str(name)
             results[name] = evaluate_controller(env, controller, args.episodes, args.seed, bar)
-            summaries[name] = summarize(results[name])
-            dt = env.dt
+            summaries[name] = summarize(results[name], env.robot.columns("legs"))
+            dt, joint_names = env.dt, env.robot.joint_names
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
     for name, batch in results.items():
@@ -87,7 +87,7 @@ def evaluate(args: argparse.Namespace) -> Path:
             "seconds": round(elapsed, 1), "command": "evaluate.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
             "env_cfg": to_dict(env_cfg)}
     json_path, md_path = write_report(summaries, meta, out)
-    plot_all(results, dt, out / "plots")
+    plot_all(results, dt, out / "plots", joint_names)
     print(md_path.read_text())
     print(f"{args.episodes} episodes x {len(names)} controllers in {elapsed:.0f} s; results in {out}")
     return out

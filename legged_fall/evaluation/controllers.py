@@ -40,7 +40,7 @@ class FreezeController(Controller):
         self.gains = {"legs": (leg_kp, leg_kd), "arm": (arm_kp, arm_kd)}
 
     def start(self, env) -> None:
-        env.set_pd_gains(self.gains)
+        env.set_pd_gains({g: k for g, k in self.gains.items() if g in env.robot.joint_groups})
         self.captured = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
         self.hold = env.joint_pos.clone()
 
@@ -60,7 +60,8 @@ class DampController(Controller):
         self.leg_kd, self.arm_kd = leg_kd, arm_kd
 
     def start(self, env) -> None:
-        env.set_pd_gains({"legs": (0.0, self.leg_kd), "arm": (0.0, self.arm_kd)})
+        gains = {"legs": (0.0, self.leg_kd), "arm": (0.0, self.arm_kd)}
+        env.set_pd_gains({g: k for g, k in gains.items() if g in env.robot.joint_groups})
 
     def act(self, env, obs: TensorDict) -> torch.Tensor:
         return torch.zeros(env.num_envs, env.num_actions, device=env.device)

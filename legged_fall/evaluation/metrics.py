@@ -8,9 +8,6 @@ import numpy as np
 import torch
 
 from legged_fall.evaluation import landing
-from resources.robots import alma
-
-LEG_COLUMNS = [alma.JOINT_NAMES.index(j) for j in alma.JOINT_GROUPS["legs"]]
 
 IMPULSE_FLOOR = 0.05  # N s; base impulses below this are not expected to damage the base (paper)
 
@@ -167,16 +164,16 @@ def damage_figures(b: EpisodeBatch, mask: np.ndarray) -> dict:
     }
 
 
-def summarize(b: EpisodeBatch) -> dict:
+def summarize(b: EpisodeBatch, leg_columns: slice) -> dict:
     """The paper's figures of one controller: outcome, damage over the whole episode and over its controlled
-    part, and success per landing class."""
+    part, and success per landing class; leg_columns (robot.columns("legs")) pick the leg drives' torques."""
     masks = {"whole_episode": np.ones_like(b.active, dtype=bool), "controlled_part": b.active.astype(bool)}
     return {
         "episodes": int(len(b.success)),
         "success_rate": float(b.success.mean()),
         "episode_return_mean": float(b.episode_return.mean()),
         "mean_abs_torque_Nm": b.mean_abs_torque.mean(axis=0).round(3).tolist(),
-        "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, LEG_COLUMNS].mean()),
+        "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, leg_columns].mean()),
         "final_base_height_mean_m": float(b.base_height[:, -1].mean()),
         **{part: damage_figures(b, masks[part]) for part, _ in PARTS},
         "landing": landing.success_by_landing(b.landing, b.success),

@@ -12,10 +12,9 @@ import numpy as np  # noqa: E402
 
 from legged_fall.evaluation import landing  # noqa: E402
 from legged_fall.evaluation.metrics import IMPULSE_FLOOR, EpisodeBatch  # noqa: E402
-from resources.robots import alma  # noqa: E402
 
 
-def plot_all(results: dict[str, EpisodeBatch], dt: float, out: Path) -> list[Path]:
+def plot_all(results: dict[str, EpisodeBatch], dt: float, out: Path, joint_names: tuple[str, ...]) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     paths = []
 
@@ -65,10 +64,10 @@ def plot_all(results: dict[str, EpisodeBatch], dt: float, out: Path) -> list[Pat
 
     fig, ax = plt.subplots(figsize=(12, 4))
     width = 0.8 / len(results)
-    x = np.arange(alma.NUM_JOINTS)
+    x = np.arange(len(joint_names))
     for i, (name, b) in enumerate(results.items()):
         ax.bar(x + i * width, b.mean_abs_torque.mean(axis=0), width, label=name)
-    ax.set_xticks(x + 0.4 - width / 2, alma.JOINT_NAMES, rotation=60, fontsize=7)
+    ax.set_xticks(x + 0.4 - width / 2, joint_names, rotation=60, fontsize=7)
     ax.set(ylabel="mean |torque| (Nm)", title="Mean drive torque per joint (actuators enabled)")
     ax.legend()
     paths.append(_save(fig, out / "mean_torque.png"))

@@ -1,4 +1,4 @@
-"""N copies of the ALMA scene stepped across CPU threads by mujoco.batch, read out as torch tensors."""
+"""N copies of a robot's scene stepped across CPU threads by mujoco.batch, read out as torch tensors."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from mujoco.batch import Batch
 
 from legged_fall.sim.model import SensorLayout, compile_model, sensor_layout
 from resources.robots import alma
+from resources.robots.spec import RobotSpec
 
 # MuJoCo's own instability checks (it resets a simulation that trips them)
 INSTABILITY_WARNINGS = [int(w) for w in (
@@ -29,13 +30,13 @@ class SimState:
     base_quat: torch.Tensor  # (N, 4) wxyz, world
     base_lin_vel: torch.Tensor  # (N, 3) world frame
     base_ang_vel: torch.Tensor  # (N, 3) base frame
-    joint_pos: torch.Tensor  # (N, 18) in alma.JOINT_NAMES order
-    joint_vel: torch.Tensor  # (N, 18)
-    joint_acc: torch.Tensor  # (N, 18)
-    ground_force: torch.Tensor  # (N, B, 3) contact force from the ground on each of alma.ROBOT_BODIES
+    joint_pos: torch.Tensor  # (N, J) in the robot's joint_names order
+    joint_vel: torch.Tensor  # (N, J)
+    joint_acc: torch.Tensor  # (N, J)
+    ground_force: torch.Tensor  # (N, B, 3) contact force from the ground on each of the robot's robot_bodies
     robot_force: torch.Tensor  # (N, B, 3) contact force from other robot bodies
     body_acc: torch.Tensor  # (N, B, 3) proper acceleration of each body's COM (accelerometer: a - g), world
-    joint_force: torch.Tensor  # (N, 18, 3) internal (constraint) force transmitted by each joint
+    joint_force: torch.Tensor  # (N, J, 3) internal (constraint) force transmitted by each joint
     foot_force: torch.Tensor  # (N, 4, 3) ground contact force on each foot
 
     @property
@@ -54,13 +55,15 @@ class BatchedSim:
         device: str | torch.device = "cpu",
         model: mujoco.MjModel | None = None,
         max_joint_vel: float = 100.0,
+        robot: RobotSpec = alma.SPEC,
     ) -> None:
-        self.model = model if model is not None else compile_model()
+        self.robot = robot
+        self.model = model if model is not None else compile_model(robot)
         self.num_envs = num_envs
         self.device = torch.device(device)
         self.dt = float(self.model.opt.timestep)
         self.max_joint_vel = max_joint_vel
-        self.layout: SensorLayout = sensor_layout()
+        self.layout: SensorLayout = sensor_layout(robot)
         self.batch = Batch(self.model, nsim=num_envs, nthread=nthread)
         self._qpos = self.batch.bind("qpos")
         self._qvel = self.batch.bind("qvel")
@@ -68,10 +71,10 @@ class BatchedSim:
         self._ctrl = self.batch.bind("ctrl")
         self._sensordata = self.batch.bind("sensordata")
         self._xfrc_applied = self.batch.bind("xfrc_applied")
-        self._base_id = self.model.body(alma.BASE_BODY).id
+        self._base_id = self.model.body(robot.base_body).id
         self._warned = self._instability_counts()
         self._gravity = torch.tensor(self.model.opt.gravity, device=self.device)
-        self.body_ids = torch.tensor([self.model.body(b).id for b in alma.ROBOT_BODIES])
+        self.body_ids = torch.tensor([self.model.body(b).id for b in robot.robot_bodies])
         self.unstable = torch.zeros(num_envs, dtype=torch.bool, device=self.device)
         self.state = self._make_state()
         self.reset()
@@ -90,7 +93,7 @@ class BatchedSim:
         self.batch.set_const(None if env_ids is None else np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64))
 
     def masses(self) -> torch.Tensor:
-        """(N, B) mass of each of alma.ROBOT_BODIES per environment."""
+        """(N, B) mass of each of the robot's robot_bodies per environment."""
         masses = self.batch.expanded("body_mass")
         if masses is None:
             masses = np.broadcast_to(self.model.body_mass, (self.num_envs, self.model.nbody))
@@ -98,7 +101,7 @@ class BatchedSim:
 
     # -- stepping ---------------------------------------------------------------------------------
     def step(self, torque: torch.Tensor, nstep: int = 1) -> torch.Tensor:
-        """Apply (N, 18) joint torques for nstep physics steps; return the envs that went unstable."""
+        """Apply (N, J) joint torques for nstep physics steps; return the envs that went unstable."""
         self._ctrl[:] = torque.detach().to("cpu", torch.float64).numpy()
         self.batch.step(nstep=nstep)
         self._refresh()

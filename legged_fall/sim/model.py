@@ -1,4 +1,4 @@
-"""Compile the ALMA scene with the measurement sensors the envs and the damage metrics read."""
+"""Compile a robot's scene with the measurement sensors the envs and the damage metrics read."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ from pathlib import Path
 import mujoco
 
 from resources.robots import alma
+from resources.robots.spec import RobotSpec
 
 
 @dataclass(frozen=True)
@@ -43,58 +44,63 @@ def _contact_force_sensor(spec: mujoco.MjSpec, name: str, first: tuple, second: 
         intprm=[data_force, _NETFORCE, 1],
     )
 
-def build_spec(scene_xml: Path | str = alma.SCENE_XML) -> mujoco.MjSpec:
-    """Load the scene and add one sensor per measured quantity, in SensorLayout order."""
+def build_spec(robot: RobotSpec = alma.SPEC, scene_xml: Path | str | None = None) -> mujoco.MjSpec:
+    """Load the robot's scene (or scene_xml) and add one sensor per measured quantity, in SensorLayout order."""
+    scene_xml = robot.scene_xml if scene_xml is None else scene_xml
     try:
         spec = mujoco.MjSpec.from_file(str(scene_xml))
     except Exception as err:  # MuJoCo raises ValueError with the parser's message
         raise ModelLoadError(
             f"could not load the MuJoCo scene {scene_xml}: {err}. Check the file exists and is valid "
-            f"MJCF (the shipped scene is {alma.SCENE_XML})."
+            f"MJCF (the shipped scene is {robot.scene_xml})."
         ) from err
+    if robot.model_edit is not None:
+        robot.model_edit(spec)
     geom, body, xbody = mujoco.mjtObj.mjOBJ_GEOM, mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_XBODY
-    for b in alma.ROBOT_BODIES:
-        _contact_force_sensor(spec, f"ground_force/{b}", (geom, alma.GROUND_GEOM), (body, b))
-    for b in alma.ROBOT_BODIES:
+    ground, base = robot.ground_geom, robot.base_body
+    for b in robot.robot_bodies:
+        _contact_force_sensor(spec, f"ground_force/{b}", (geom, ground), (body, b))
+    for b in robot.robot_bodies:
         # subtree of the base = the whole robot: every self-contact that involves body b
-        _contact_force_sensor(spec, f"robot_force/{b}", (xbody, alma.BASE_BODY), (body, b))
-    for b in alma.ROBOT_BODIES:
+        _contact_force_sensor(spec, f"robot_force/{b}", (xbody, base), (body, b))
+    for b in robot.robot_bodies:
         spec.add_sensor(name=f"body_acc/{b}", type=mujoco.mjtSensor.mjSENS_FRAMELINACC, objtype=body, objname=b)
-    for j in alma.JOINT_NAMES:
+    for j in robot.joint_names:
         spec.add_sensor(name=f"joint_force/{j}", type=mujoco.mjtSensor.mjSENS_FORCE,
                         objtype=mujoco.mjtObj.mjOBJ_SITE, objname=j)
-    for g in alma.FOOT_GEOMS:
-        _contact_force_sensor(spec, f"foot_force/{g}", (geom, alma.GROUND_GEOM), (geom, g))
-    spec.add_sensor(name="ground_dist", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=geom, objname=alma.GROUND_GEOM,
-                    reftype=xbody, refname=alma.BASE_BODY,
+    for g in robot.foot_geoms:
+        _contact_force_sensor(spec, f"foot_force/{g}", (geom, ground), (geom, g))
+    spec.add_sensor(name="ground_dist", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=geom, objname=ground,
+                    reftype=xbody, refname=base,
                     intprm=[1 << int(mujoco.mjtConDataField.mjCONDATA_DIST), _MINDIST, 1])
-    spec.add_sensor(name="self_dist", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=xbody, objname=alma.BASE_BODY,
-                    reftype=xbody, refname=alma.BASE_BODY,
+    spec.add_sensor(name="self_dist", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=xbody, objname=base,
+                    reftype=xbody, refname=base,
                     intprm=[1 << int(mujoco.mjtConDataField.mjCONDATA_DIST), _MINDIST, 1])
     return spec
 
-def sensor_layout() -> SensorLayout:
-    """The layout build_spec produces."""
-    nb, nj, nf = len(alma.ROBOT_BODIES), alma.NUM_JOINTS, len(alma.FOOT_GEOMS)
+def sensor_layout(robot: RobotSpec = alma.SPEC) -> SensorLayout:
+    """The layout build_spec produces for the robot."""
+    nb, nj, nf = len(robot.robot_bodies), robot.num_joints, len(robot.foot_geoms)
     starts, counts, at = [], [nb, nb, nb, nj, nf], 0
     for c in counts:
         starts.append(at)
         at += 3 * c
     return SensorLayout(*zip(starts, counts), ground_dist=at, self_dist=at + 1, dim=at + 2)
 
-def compile_model(scene_xml: Path | str = alma.SCENE_XML) -> mujoco.MjModel:
-    """The compiled scene with sensors, checked against the asset's joint order."""
-    spec = build_spec(scene_xml)
+def compile_model(robot: RobotSpec = alma.SPEC, scene_xml: Path | str | None = None) -> mujoco.MjModel:
+    """The robot's compiled scene (or scene_xml's) with sensors, checked against the spec's joint order."""
+    scene_xml = robot.scene_xml if scene_xml is None else scene_xml
+    spec = build_spec(robot, scene_xml)
     try:
         model = spec.compile()
     except Exception as err:
         raise ModelLoadError(f"could not compile the MuJoCo scene {scene_xml}: {err}") from err
     names = tuple(model.joint(i).name for i in range(1, model.njnt))
-    if names != alma.JOINT_NAMES or model.nu != alma.NUM_JOINTS:
+    if names != robot.joint_names or model.nu != robot.num_joints:
         raise ModelLoadError(
             f"{scene_xml} has joints {names} and {model.nu} actuators; legged_fall expects a free base "
-            f"followed by {alma.JOINT_NAMES}, one torque actuator each."
+            f"followed by {robot.joint_names}, one torque actuator each."
         )
-    if model.nsensordata != sensor_layout().dim:
+    if model.nsensordata != sensor_layout(robot).dim:
         raise ModelLoadError(f"{scene_xml} declares sensors of its own; legged_fall adds them itself.")
     return model

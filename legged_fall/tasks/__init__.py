@@ -11,6 +11,7 @@ from legged_fall.configs.variants import (
 )
 from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
 from legged_fall.registry import register
+from legged_fall.tasks.anymal_recover import AnymalRecoverCfg, AnymalRecoverTrainCfg
 from legged_fall.tasks.crouch import AlmaCrouchCfg
 
 register("alma_recover", FallRecoveryEnv, AlmaRecoverCfg, AlmaRecoverTrainCfg)
@@ -22,3 +23,4 @@ register("alma_recover_obs4", FallRecoveryEnv, AlmaRecoverCfg, AlmaRecoverObs4Tr
 register("alma_rest", FallRecoveryEnv, AlmaRestCfg, AlmaRecoverTrainCfg)
 register("alma_self_right", FallRecoveryEnv, AlmaSelfRightCfg, AlmaRecoverTrainCfg)
 register("alma_crouch", FallRecoveryEnv, AlmaCrouchCfg, AlmaRecoverTrainCfg)  # the README's worked example
+register("anymal_recover", FallRecoveryEnv, AnymalRecoverCfg, AnymalRecoverTrainCfg)  # a second robot: spec + config

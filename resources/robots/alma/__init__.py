@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from resources.robots.spec import RobotSpec
+
 ASSET_DIR = Path(__file__).resolve().parent
 SCENE_XML = ASSET_DIR / "scene.xml"
 
@@ -75,3 +77,8 @@ def pose(name: str) -> list[float]:
     if name not in POSES:
         raise KeyError(f"unknown pose '{name}'; ALMA's poses are {sorted(POSES)}")
     return [POSES[name][j] for j in JOINT_NAMES]
+
+
+SPEC = RobotSpec(name="alma", scene_xml=SCENE_XML, joint_groups=JOINT_GROUPS, legs=LEGS, base_body=BASE_BODY,
+                 robot_bodies=ROBOT_BODIES, damage_bodies=DAMAGE_BODIES, shank_bodies=SHANK_BODIES,
+                 foot_geoms=FOOT_GEOMS, poses=POSES, ground_geom=GROUND_GEOM)
