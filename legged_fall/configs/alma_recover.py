@@ -19,7 +19,7 @@ class AlmaRecoverCfg(BaseConfig):
     robot = "alma"  # resources/robots: its spec names the model, joint groups, body sets and poses
 
     class env:
-        num_envs = 256  # 2 CPU cores: ~13 k env steps/s end to end, so 256 envs x 48 steps is ~1 s an iteration
+        num_envs = 256  # 2 CPU cores: 256 envs x 48 steps is ~1.5 s of collection and ~1.4 s of PPO update (symmetry)
         # Horizon of the finite MDP. The paper does not give it; 6 s = up to 1.5 s with the actuators off,
         # ~2.5 s to stop the fall and stand up, and the 2 s window in which the task rewards count.
         episode_length_s = 6.0
@@ -183,7 +183,7 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class runner:
         experiment_name = ""  # "": the task's name (logs/<task>/)
         run_name = ""
-        max_iterations = 6000  # ~2 h on 2 CPU cores at the defaults
+        max_iterations = 6000  # ~5 h on 2 quiet CPU cores at the defaults (~3 s an iteration)
         num_steps_per_env = 48  # as the paper: 4096 envs x 48 steps per iteration on a GPU
         save_interval = 100
         # every checkpoint is scored on this many fixed falls with mean actions (Eval/ in TensorBoard); 0: off
