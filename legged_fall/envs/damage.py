@@ -14,14 +14,15 @@ from legged_fall.sim.batched import BatchedSim
 class DamageMeter:
     """Per-env damage quantities of the last policy step over the bodies of B, in the units of the rewards."""
 
-    def __init__(self, sim: BatchedSim, body_ids: list[int], shank_slots: list[int], decimation: int,
-                 device: torch.device) -> None:
+    def __init__(self, sim: BatchedSim, decimation: int, device: torch.device) -> None:
         self.sim = sim
         self.device = device
-        self.body_ids = torch.tensor(body_ids, device=device)  # B as indices into the sim's robot bodies
-        self.shank_slots = torch.tensor(shank_slots, device=device)  # the shanks' places in B
+        robot = sim.robot
+        # B as indices into the sim's robot bodies, and the shanks' places in B
+        self.body_ids = torch.tensor([robot.robot_bodies.index(b) for b in robot.damage_bodies], device=device)
+        self.shank_slots = torch.tensor([robot.damage_bodies.index(b) for b in robot.shank_bodies], device=device)
         self.decimation = decimation
-        n, nb, nj = sim.num_envs, len(body_ids), sim.state.joint_pos.shape[-1]
+        n, nb, nj = sim.num_envs, len(robot.damage_bodies), robot.num_joints
         self.masses = self._masses()  # (N, |B|) with each env's randomised base mass
         self.contact_force = self._contact_force()  # (N, |B|, 3) N, at the last physics step
         self.contact_impulse = torch.zeros(n, nb, 3, device=device)  # N s over the policy step

@@ -86,11 +86,9 @@ class FallRecoveryEnv(VecEnv):
         self.last_actions = torch.zeros_like(self.actions)
         self.torques = torch.zeros(n, self.num_joints, device=dev)
         self.joint_targets = self.default_joint_pos.repeat(n, 1)  # q* of the last policy step
-        robot = self.robot
-        self.damage = DamageMeter(self.sim, [robot.robot_bodies.index(b) for b in robot.damage_bodies],
-                                  [robot.damage_bodies.index(b) for b in robot.shank_bodies], self.cfg.sim.decimation,
-                                  dev)
+        self.damage = DamageMeter(self.sim, self.cfg.sim.decimation, dev)
         self.robot_weight = self._robot_weight()
+        self._assisting = False  # whether a pull is applied (set_base_force's value persists across steps)
         self.unstable_resets = 0
         self._refresh_state()
 
@@ -116,10 +114,13 @@ class FallRecoveryEnv(VecEnv):
 
     def _apply_assistance(self) -> None:
         """The curriculum's upward pull on the base, a fraction of the robot's weight, while the drives act."""
-        lift = self.curriculum.value("assist_force") * self.robot_weight * self.actuators_enabled.float()
+        share = self.curriculum.value("assist_force")
+        if share == 0.0 and not self._assisting:  # nothing to apply or to clear: keep it off the step
+            return
         force = torch.zeros(self.num_envs, 3, device=self.device)
-        force[:, 2] = lift
+        force[:, 2] = share * self.robot_weight * self.actuators_enabled.float()
         self.sim.set_base_force(force)
+        self._assisting = share > 0.0
 
     @property
     def actuators_enabled(self) -> torch.Tensor:

@@ -8,6 +8,11 @@ import torch
 from tensordict import TensorDict
 
 
+def set_robot_gains(env, gains: dict[str, tuple[float, float]]) -> None:
+    """Set the baselines' (kp, kd) of the drive groups the env's robot has (ANYmal C has no arm)."""
+    env.set_pd_gains({group: kd for group, kd in gains.items() if group in env.robot.joint_groups})
+
+
 class Controller(ABC):
     """Turns observations into actions for env.step; may set the drives' gains before an episode batch."""
 
@@ -40,7 +45,7 @@ class FreezeController(Controller):
         self.gains = {"legs": (leg_kp, leg_kd), "arm": (arm_kp, arm_kd)}
 
     def start(self, env) -> None:
-        env.set_pd_gains({g: k for g, k in self.gains.items() if g in env.robot.joint_groups})
+        set_robot_gains(env, self.gains)
         self.captured = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
         self.hold = env.joint_pos.clone()
 
@@ -60,8 +65,7 @@ class DampController(Controller):
         self.leg_kd, self.arm_kd = leg_kd, arm_kd
 
     def start(self, env) -> None:
-        gains = {"legs": (0.0, self.leg_kd), "arm": (0.0, self.arm_kd)}
-        env.set_pd_gains({g: k for g, k in gains.items() if g in env.robot.joint_groups})
+        set_robot_gains(env, {"legs": (0.0, self.leg_kd), "arm": (0.0, self.arm_kd)})
 
     def act(self, env, obs: TensorDict) -> torch.Tensor:
         return torch.zeros(env.num_envs, env.num_actions, device=env.device)
