@@ -11,7 +11,7 @@ from legged_fall.actuator_training.drive_stability import spectral_radius
 from legged_fall.actuators.actuator_net import ActuatorNet, resolve_network_path
 from legged_fall.actuators.arm_drive import DelayedFrictionPD
 from legged_fall.actuators.net_model import HISTORY_S, NUM_INPUTS, TORQUE_HOLD_S, load_network
-from legged_fall.evaluation.closed_loop import STANDING_START, WINDOW_S, hold_rollout
+from legged_fall.evaluation.closed_loop import STANDING_START, hold_rollout
 from legged_fall.scripts.generate_drive_data import Excitation, generate_with_links
 from resources.robots import alma
 
@@ -73,11 +73,11 @@ def test_falls_held_by_the_network_come_to_rest():
 def test_stands_still_above_0p5m_at_lowest_friction_and_highest_mass():
     corner = ["env.domain_rand.added_base_mass_range=[5.0, 5.0]", "env.domain_rand.friction_range=[0.5, 0.5]",
               "env.actuators.arm.delay_steps_range=[3, 3]", "env.actuators.arm.friction_range=[0.0, 0.0]"]
-    # the network's stance sways at ~0.6 Hz and decays by about half each second: 0.045 rad/s peak at 1-2 s,
-    # 0.025 at 2-3 s, 0.005 at 5.5-6 s; the peak over the last window, not a lucky phase, is asserted
-    duration = 6.0
+    # the issue's target: every joint below 0.01 rad/s from 2 s on. Without the legs' joint friction the
+    # network's stance swayed at ~0.6 Hz, 0.026 rad/s over 2-3 s, and came below 0.01 only after 4-5 s.
+    duration = 3.0
     result = hold_rollout("alma_recover", [*STANDING_START, *corner], num_envs=1, duration_s=duration, seed=0,
-                          record_s=(2.0,), peak_from_s=duration - WINDOW_S)
+                          record_s=(2.0,), peak_from_s=2.0)
     assert float(result.base_height_at[2.0].min()) > 0.5 and float(result.final_base_height.min()) > 0.5, \
         result.final_base_height
     assert float(result.peak_speed.max()) < AT_REST, result.peak_speed

@@ -22,7 +22,7 @@ class ActuatorNet(Actuator):
 
     def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
                  network: torch.jit.ScriptModule, torque_limit: float, velocity_limit: float,
-                 stall_torque: float | None) -> None:
+                 stall_torque: float | None, joint_friction: float = 0.0) -> None:
         super().__init__(num_envs, joint_names, dt, device)
         lags = [round(age / dt) for age in HISTORY_S]
         if any(abs(lag * dt - age) > 1e-9 for lag, age in zip(lags, HISTORY_S)):
@@ -32,6 +32,7 @@ class ActuatorNet(Actuator):
         self.torque_limit = torque_limit
         self.velocity_limit = velocity_limit
         self.stall_torque = stall_torque
+        self.joint_friction = joint_friction
         self._depth = lags[-1] + 1
         self._lags = torch.tensor(lags, device=self.device)
         # ring buffers (depth, N, J) of the last samples; _ptr is where the newest one is
@@ -42,10 +43,10 @@ class ActuatorNet(Actuator):
     @classmethod
     def from_config(cls, cfg, joint_names: tuple[str, ...], num_envs: int, dt: float, device,
                     generator: torch.Generator | None = None) -> ActuatorNet:
-        """The network at cfg.network_path (relative paths from the repo root) with cfg's torque envelope."""
+        """The network at cfg.network_path (relative paths from the repo root), cfg's envelope and joint friction."""
         network = load_network(resolve_network_path(cfg.network_path), device, dt)
         return cls(num_envs, joint_names, dt, device, network, cfg.torque_limit, cfg.velocity_limit,
-                   getattr(cfg, "stall_torque", None))
+                   getattr(cfg, "stall_torque", None), getattr(cfg, "joint_friction", 0.0))
 
     def reset(self, env_ids: torch.Tensor) -> None:
         self._errors[:, env_ids] = 0.0

@@ -65,6 +65,10 @@ class AlmaRecoverCfg(BaseConfig):
             torque_limit = alma.LEG_TORQUE_LIMIT
             velocity_limit = alma.LEG_VELOCITY_LIMIT
             stall_torque = alma.LEG_ENVELOPE_STALL_TORQUE
+            # The drive's Coulomb friction (the SEA model's 0.3 Nm), applied by MuJoCo's solver at the joint. The
+            # network's torque, computed once a step from inputs with 0.02 rad/s of velocity noise, cannot stick a
+            # joint: without it a standing robot sways at ~0.6 Hz, 0.021-0.026 rad/s at 2-3 s (the SEA 0.005-0.008).
+            joint_friction = 0.3
 
         class arm:
             model = "delayed_friction_pd"

@@ -73,9 +73,10 @@ class FallRecoveryEnv(VecEnv):
         for name, joints in self.robot.joint_groups.items():
             if not hasattr(self.cfg.actuators, name):
                 raise ValueError(f"the robot's joint group {name!r} has no actuators.{name} config section")
-            groups[name] = (self.robot.columns(name), make_actuator(getattr(self.cfg.actuators, name), joints,
-                                                                    self.num_envs, self.sim.dt, self.device,
-                                                                    self.generator))
+            actuator = make_actuator(getattr(self.cfg.actuators, name), joints, self.num_envs, self.sim.dt,
+                                     self.device, self.generator)
+            self.sim.set_joint_friction(joints, actuator.joint_friction)
+            groups[name] = (self.robot.columns(name), actuator)
         return JointActuators(groups)
 
     def _init_buffers(self) -> None:
