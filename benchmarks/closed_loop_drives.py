@@ -7,7 +7,9 @@
     final max joint speed and the mean RMS tracking error over the episode;
 (b) standing: a quiet standing start held with zero action at every corner of base mass, ground friction,
     arm delay and arm friction: min base height, max joint speed at 2 s, over 2-3 s and at the end (3 s);
-(c) the network's cost per physics step next to BatchedSim.step at N = 1024 (benchmarks.actuator_net).
+(c) the network's cost per physics step next to BatchedSim.step at N = 1024 (benchmarks.actuator_net);
+(d) the cost of the legs' joint friction (MuJoCo frictionloss, which the network's legs get): BatchedSim.step
+    on the same fallen robots with and without it, interleaved.
 
 Last line: `oscillating_envs net=<share> sea=<share>` (zero-action falls).
 
@@ -19,15 +21,19 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import statistics
 import time
 from pathlib import Path
 
 import torch
 
-from benchmarks.actuator_net import cost
+from benchmarks.actuator_net import cost, timed
+from benchmarks.common import fallen_states
 from legged_fall.actuators.actuator_net import resolve_network_path
 from legged_fall.actuators.net_model import load_network
+from legged_fall.configs.alma_recover import AlmaRecoverCfg
 from legged_fall.evaluation.closed_loop import OSCILLATION_SPEED, STANDING_START, WINDOW_S, hold_rollout
+from legged_fall.sim.batched import BatchedSim
 from resources.robots import alma
 
 TASK = "alma_recover"
@@ -98,6 +104,26 @@ def standing(models: dict[str, list[str]], num_envs: int, seed: int) -> None:
               f"at {end} s {final:.4f} rad/s ({'PASS' if final < MAX_SPEED else 'FAIL'})")
 
 
+def friction_cost(num_envs: int, steps: int, repeats: int) -> float:
+    """Print and return the median ratio of BatchedSim.step's time with the legs' joint friction to without."""
+    friction = AlmaRecoverCfg.actuators.legs.joint_friction
+    qpos, qvel = (torch.from_numpy(a) for a in fallen_states(num_envs))
+    sims = []
+    for value in (0.0, friction):
+        sim = BatchedSim(num_envs, nthread=2)
+        if value:
+            sim.add_joint_friction(alma.LEG_JOINTS, value)
+        sim.reset(qpos=qpos, qvel=qvel)
+        sims.append(sim)
+    torque = torch.zeros(num_envs, alma.NUM_JOINTS)
+    ms = [[timed(lambda sim=sim: sim.step(torque), steps) for sim in sims] for _ in range(repeats)]
+    ratio = statistics.median(with_ / without for without, with_ in ms)
+    print(f"(d) BatchedSim.step at N = {num_envs}, fallen robots: {statistics.median(m[0] for m in ms):.2f} ms "
+          f"without leg joint friction, {statistics.median(m[1] for m in ms):.2f} ms with {friction:g} Nm: "
+          f"ratio {ratio:.3f}")
+    return ratio
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--num_envs", type=int, default=256, help="falls per (model, actions)")
@@ -118,6 +144,7 @@ def main() -> None:
         standing(models, args.standing_envs, args.seed)
     if not args.skip_cost:
         cost(load_network(network), args.cost_envs, steps=20, repeats=5, label="(c) the network's step")
+        friction_cost(args.cost_envs, steps=20, repeats=5)
     print(f"oscillating_envs net={shares['net']:.3f} sea={shares['sea']:.3f}")
 
 

@@ -75,7 +75,8 @@ class FallRecoveryEnv(VecEnv):
                 raise ValueError(f"the robot's joint group {name!r} has no actuators.{name} config section")
             actuator = make_actuator(getattr(self.cfg.actuators, name), joints, self.num_envs, self.sim.dt,
                                      self.device, self.generator)
-            self.sim.set_joint_friction(joints, actuator.joint_friction)
+            if actuator.joint_friction:
+                self.sim.add_joint_friction(joints, actuator.joint_friction)
             groups[name] = (self.robot.columns(name), actuator)
         return JointActuators(groups)
 

@@ -92,10 +92,10 @@ class BatchedSim:
         """Recompute the constants derived from edited masses (subtree masses and the like)."""
         self.batch.set_const(None if env_ids is None else np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64))
 
-    def set_joint_friction(self, joint_names: tuple[str, ...], friction: float) -> None:
-        """Dry friction (Nm, MuJoCo frictionloss) of the named joints in every environment."""
+    def add_joint_friction(self, joint_names: tuple[str, ...], friction: float) -> None:
+        """Add dry friction (Nm, MuJoCo frictionloss) to the named joints' own, in every environment."""
         dofs = [int(self.model.jnt_dofadr[self.model.joint(name).id]) for name in joint_names]
-        self.batch.expand("dof_frictionloss")[:, dofs] = friction
+        self.batch.expand("dof_frictionloss")[:, dofs] += friction
 
     def masses(self) -> torch.Tensor:
         """(N, B) mass of each of the robot's robot_bodies per environment."""
