@@ -107,6 +107,23 @@ def test_same_state_before_the_window_gives_no_task_reward():
     assert all(v == 0.0 for v in _task_terms_at_step(env, before_window).values())
 
 
+def test_upright_gated_terms_pay_in_proportion_to_uprightness():
+    env = make_env(num_envs=2, rewards__upright_gated_terms=["stand_joint_position"])
+    env.disabled_steps[:] = 0
+    in_window = env.max_episode_length - 10
+    place(env)  # upright: the gate is 1
+    upright = _task_terms_at_step(env, in_window)
+    place(env, quat=(math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0))  # rolled 90 deg onto its side
+    side = _task_terms_at_step(env, in_window)
+    place(env, quat=(math.cos(math.pi / 6), math.sin(math.pi / 6), 0.0, 0.0))  # rolled 60 deg: gate cos 60 = 0.5
+    tilted = _task_terms_at_step(env, in_window)
+    scales, unit = AlmaRecoverCfg.rewards.scales, env.dt * AlmaRecoverCfg.rewards.return_scale
+    assert upright["stand_joint_position"] == pytest.approx(scales.stand_joint_position * unit, rel=1e-5)
+    assert side["stand_joint_position"] < 1e-6 * upright["stand_joint_position"]
+    assert tilted["stand_joint_position"] == pytest.approx(0.5 * upright["stand_joint_position"], rel=1e-4)
+    assert side["base_height"] > 0.0  # an ungated term still pays on the side
+
+
 def test_dense_curriculum_pays_the_task_terms_before_the_window_and_fades():
     env = make_env(num_envs=2, curriculum__steps=100, curriculum__dense_task_weight=0.5)
     place(env)
@@ -144,6 +161,26 @@ def test_assistance_pulls_the_base_up_with_a_share_of_the_weight_while_the_drive
     env.curriculum.steps = 100
     env.step(torch.zeros(2, 18))
     assert (env.sim._xfrc_applied[:, base, 2] == 0.0).all()
+
+
+def test_righting_torque_turns_the_base_upright_and_vanishes_when_upright():
+    env = make_env(num_envs=2, curriculum__steps=100, curriculum__righting_torque=200.0)
+    env.disabled_steps[:] = 0
+    base = env.sim._base_id
+    place(env, quat=(math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0, 0.0))  # rolled +90 deg about x
+    env._apply_assistance()
+    torque = torch.from_numpy(env.sim._xfrc_applied[:, base, 3:]).float()
+    # on its side the full torque, about -x: back toward upright
+    assert torch.allclose(torque, torch.tensor([-200.0, 0.0, 0.0]).expand(2, 3), atol=1e-3), torque
+    place(env)
+    env._apply_assistance()
+    assert torch.from_numpy(env.sim._xfrc_applied[:, base, 3:]).abs().max() < 1e-6
+    place(env, quat=(0.0, 1.0, 0.0, 0.0))  # upside down: the full torque about the base's x-axis
+    env._apply_assistance()
+    assert torch.from_numpy(env.sim._xfrc_applied[:, base, 3:]).norm(dim=-1).sub(200.0).abs().max() < 1e-3
+    env.curriculum.steps = 100  # faded out: no torque
+    env._apply_assistance()
+    assert torch.from_numpy(env.sim._xfrc_applied[:, base, 3:]).abs().max() == 0.0
 
 
 def test_all_rewards_are_zero_while_actuators_are_disabled():

@@ -106,6 +106,9 @@ class AlmaRecoverCfg(BaseConfig):
         terms_class = "legged_fall.envs.rewards:RecoveryRewards"  # holds the _reward_<name> terms
         task_window_s = 2.0  # task rewards only in the last 2 s
         task_window_terms = ["stand_joint_position", "base_height", "base_orientation"]  # the time-variant terms
+        # terms paid in proportion to the base's uprightness max(0, -g_z): a robot lying on its side with its
+        # legs in the stance earns nothing from them (Playground's Go1Getup gates its posture terms likewise)
+        upright_gated_terms: list[str] = []
         # target of the stand_joint_position term: a pose of resources/robots/alma, or {joint: angle} on the stance
         target_pose = "stand"
         target_base_height = 0.5  # m; the base-height reward is maximal at or above it
@@ -145,6 +148,9 @@ class AlmaRecoverCfg(BaseConfig):
         dense_task_weight = 1.0  # weight of the task terms outside the task window, at first
         # HoST's assistance: an upward pull on the base, as a fraction of the robot's weight, while the drives act
         assist_force = 0.0
+        # A torque (Nm) on the base that turns it upright, full on the side and upside down, 0 when upright:
+        # random actions roll 7-14 % of side landings upright within 6 s, the policy of recipe2 4 %
+        righting_torque = 0.0
 
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)

@@ -14,7 +14,7 @@ from legged_fall.envs.damage import DamageMeter
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
 from legged_fall.sim.batched import BatchedSim
-from legged_fall.utils.math import projected_gravity
+from legged_fall.utils.math import projected_gravity, quat_rotate
 from resources.robots import get_robot
 from resources.robots.spec import RobotSpec
 
@@ -115,14 +115,27 @@ class FallRecoveryEnv(VecEnv):
         return self.sim.masses().float().sum(-1).to(self.device) * float(-self.sim.model.opt.gravity[2])
 
     def _apply_assistance(self) -> None:
-        """The curriculum's upward pull on the base, a fraction of the robot's weight, while the drives act."""
-        share = self.curriculum.value("assist_force")
-        if share == 0.0 and not self._assisting:  # nothing to apply or to clear: keep it off the step
+        """The curriculum's help while the drives act: an upward pull on the base (a share of the robot's weight)
+        and a righting torque that turns the base's z-axis toward the world's up."""
+        share, righting = self.curriculum.value("assist_force"), self.curriculum.value("righting_torque")
+        if share == 0.0 and righting == 0.0 and not self._assisting:  # nothing to apply or to clear
             return
+        enabled = self.actuators_enabled.float()
         force = torch.zeros(self.num_envs, 3, device=self.device)
-        force[:, 2] = share * self.robot_weight * self.actuators_enabled.float()
-        self.sim.set_base_force(force)
-        self._assisting = share > 0.0
+        force[:, 2] = share * self.robot_weight * enabled
+        torque = torch.zeros_like(force)
+        if righting != 0.0:
+            up = -self.projected_gravity  # the world's up in the base frame
+            axis = torch.cross(torch.tensor([0.0, 0.0, 1.0], device=self.device).expand_as(up), up, dim=-1)
+            # upside down the cross product vanishes: roll about the base's x-axis
+            flat = axis.norm(dim=-1, keepdim=True) < 0.1
+            axis = torch.where(flat, torch.tensor([1.0, 0.0, 0.0], device=self.device).expand_as(up), axis)
+            axis = axis / axis.norm(dim=-1, keepdim=True)
+            # full on the side and upside down, fading to 0 upright: 1 - cos(tilt), at most 1
+            magnitude = righting * torch.clamp(1.0 - up[:, 2], max=1.0) * enabled
+            torque = quat_rotate(self.base_quat.float(), axis) * magnitude.unsqueeze(-1)
+        self.sim.set_base_wrench(force, torque)
+        self._assisting = share != 0.0 or righting != 0.0
 
     @property
     def actuators_enabled(self) -> torch.Tensor:

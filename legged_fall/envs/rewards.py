@@ -29,7 +29,12 @@ class RecoveryRewards:
         unknown = sorted(set(self.cfg.task_window_terms) - set(scales))
         if unknown:
             raise ValueError(f"rewards.task_window_terms {unknown} have no scale in rewards.scales: {sorted(scales)}")
+        gated = self.cfg.upright_gated_terms
+        unknown = sorted(set(gated) - set(scales))
+        if unknown:
+            raise ValueError(f"rewards.upright_gated_terms {unknown} have no scale in rewards.scales: {sorted(scales)}")
         self.window_terms = frozenset(self.cfg.task_window_terms)
+        self.gated_terms = frozenset(gated)
         self.scales = {name: scale * env.dt * self.cfg.return_scale for name, scale in scales.items() if scale != 0}
         self.terms = {name: getattr(self, f"_reward_{name}") for name in self.scales}
         self.task_window_steps = int(round(self.cfg.task_window_s / env.dt))
@@ -42,16 +47,20 @@ class RecoveryRewards:
     def compute(self) -> torch.Tensor:
         """(N,) reward of the step just taken; zero while the actuators are disabled.
 
-        Task terms count fully in the task window and with the curriculum's dense weight before it.
+        Task terms count fully in the task window and with the curriculum's dense weight before it; the
+        upright-gated terms are multiplied by the base's uprightness, max(0, -g_b . e_z).
         """
         enabled = self.env.actuators_enabled_last_step.float()
         dense = self.env.curriculum.value("dense_task_weight")
         window = self.in_task_window().float() * (1.0 - dense) + dense
+        upright = torch.clamp(-self.env.projected_gravity[:, 2], min=0.0)
         total = torch.zeros(self.env.num_envs, device=self.env.device)
         for name, term in self.terms.items():
             value = term() * self.scales[name] * enabled
             if name in self.window_terms:
                 value = value * window
+            if name in self.gated_terms:
+                value = value * upright
             self.episode_sums[name] += value
             total += value
         return total

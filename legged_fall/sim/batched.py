@@ -112,9 +112,10 @@ class BatchedSim:
         self._refresh()
         return self.unstable
 
-    def set_base_force(self, force: torch.Tensor) -> None:
-        """Push every env's base at its COM with an external (N, 3) world-frame force from the next step on."""
-        self._xfrc_applied[:, self._base_id, :3] = force.detach().to("cpu", torch.float64).numpy()
+    def set_base_wrench(self, force: torch.Tensor, torque: torch.Tensor) -> None:
+        """Push every env's base at its COM with an external (N, 3) world-frame force and torque from the next step on."""
+        wrench = torch.cat([force, torque], dim=-1).detach().to("cpu", torch.float64).numpy()
+        self._xfrc_applied[:, self._base_id, :] = wrench
 
     def _instability_counts(self) -> np.ndarray:
         return self.batch.warning[:, INSTABILITY_WARNINGS, 1].sum(axis=1)

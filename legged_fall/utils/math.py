@@ -12,6 +12,13 @@ def quat_rotate_inverse(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
     return v - w * t + torch.cross(xyz, t, dim=-1)
 
 
+def quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Express vectors v (N, 3) given in the frames of unit quaternions q (N, 4, wxyz) in the world frame."""
+    w, xyz = q[:, :1], q[:, 1:]
+    t = 2.0 * torch.cross(xyz, v, dim=-1)
+    return v + w * t + torch.cross(xyz, t, dim=-1)
+
+
 def projected_gravity(q: torch.Tensor) -> torch.Tensor:
     """The unit gravity direction (0, 0, -1) in the base frame."""
     down = torch.zeros(q.shape[0], 3, dtype=q.dtype, device=q.device)
