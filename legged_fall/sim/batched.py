@@ -113,7 +113,7 @@ class BatchedSim:
         return self.unstable
 
     def set_base_wrench(self, force: torch.Tensor, torque: torch.Tensor) -> None:
-        """Push every env's base at its COM with an external (N, 3) world-frame force and torque from the next step on."""
+        """Push every env's base at its COM with an external (N, 3) world-frame force and torque from the next step."""
         wrench = torch.cat([force, torque], dim=-1).detach().to("cpu", torch.float64).numpy()
         self._xfrc_applied[:, self._base_id, :] = wrench
 
