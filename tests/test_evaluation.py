@@ -150,13 +150,14 @@ def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
         evaluate.main(["--controllers", "policy,stiff", "--out", str(tmp_path / "x")])
 
 
-def _batch(active, impulse, acc, force, landing_gz, success):
+def _batch(active, impulse, acc, force, landing_gz, success, final_gz=None):
     impulse = np.array(impulse, float)
+    final_gz = np.full(len(impulse), -1.0) if final_gz is None else np.array(final_gz, float)
     return EpisodeBatch(base_impulse=impulse, base_acc=np.array(acc, float), joint_force=np.array(force, float),
                         base_height=np.full(impulse.shape, 0.5), active=np.array(active, bool),
                         mean_abs_torque=np.ones((len(impulse), 18)), episode_return=np.zeros(len(impulse)),
                         success=np.array(success, bool), landing_gravity_z=np.array(landing_gz, float),
-                        landing=landing.classify(np.array(landing_gz, float)))
+                        landing=landing.classify(np.array(landing_gz, float)), final_gravity_z=final_gz)
 
 
 def test_controlled_part_figures_of_a_hand_built_batch():
@@ -165,7 +166,7 @@ def test_controlled_part_figures_of_a_hand_built_batch():
                impulse=[[0.0, 10.0, 2.0, 0.01], [6.0, 1.0, 0.0, 3.0]],
                acc=[[0.0, 100.0, 20.0, 1.0], [50.0, 5.0, 1.0, 2.0]],
                force=[[100.0, 900.0, 300.0, 200.0], [800.0, 400.0, 100.0, 100.0]],
-               landing_gz=[0.9, -0.9], success=[False, True])
+               landing_gz=[0.9, -0.9], success=[False, True], final_gz=[-0.6, 0.2])
     s = summarize(b, LEGS)
     whole, part = s["whole_episode"], s["controlled_part"]
     assert (whole["steps"], part["steps"]) == (8, 5)
@@ -182,9 +183,13 @@ def test_controlled_part_figures_of_a_hand_built_batch():
     assert part["peak_joint_force_mean_N"] == pytest.approx(350.0)  # (300 + 400) / 2
     for key in ("base_impulse_sum_mean_Ns", "peak_base_impulse_mean_Ns", "base_acc_p95_ms2", "peak_joint_force_mean_N"):
         assert part[key] < whole[key]
-    assert s["landing"] == {"belly": {"episodes": 1, "share": 0.5, "successes": 1, "success_rate": 1.0},
-                            "side": {"episodes": 0, "share": 0.0, "successes": 0, "success_rate": None},
-                            "back": {"episodes": 1, "share": 0.5, "successes": 0, "success_rate": 0.0}}
+    # the back landing ends righted (gz -0.6), the belly landing ends on its side (gz 0.2)
+    assert s["landing"] == {"belly": {"episodes": 1, "share": 0.5, "successes": 1, "success_rate": 1.0,
+                                      "upright": 0, "upright_rate": 0.0},
+                            "side": {"episodes": 0, "share": 0.0, "successes": 0, "success_rate": None,
+                                     "upright": 0, "upright_rate": None},
+                            "back": {"episodes": 1, "share": 0.5, "successes": 0, "success_rate": 0.0,
+                                     "upright": 1, "upright_rate": 1.0}}
     # an episode whose actuators never came back: no controlled step, landing "none"
     s = summarize(_batch(active=[[0, 0]], impulse=[[5.0, 1.0]], acc=[[1.0, 1.0]], force=[[1.0, 1.0]],
                          landing_gz=[np.nan], success=[False]), LEGS)
@@ -206,6 +211,7 @@ def test_landing_class_is_the_base_orientation_when_the_actuators_come_back():
     back = _fall(math.pi, [0.04, 0.04])
     assert back.active[:, :4].sum() == 0 and back.active[:, 4:].all()  # 0.04 s: 4 steps off
     assert list(back.landing) == [landing.BACK] * 2 and (back.landing_gravity_z > 0.9).all()
+    assert (back.final_gravity_z > 0.9).all()  # still on its back at the horizon
     belly = _fall(0.0, [0.04, 0.04])
     assert list(belly.landing) == [landing.BELLY] * 2 and (belly.landing_gravity_z < -0.9).all()
     side = _fall(math.pi / 2, [0.04, 0.04])

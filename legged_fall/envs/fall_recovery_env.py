@@ -187,6 +187,7 @@ class FallRecoveryEnv(VecEnv):
                 "horizon": horizon[done_ids],
                 "success": self.success()[done_ids],
                 "final_base_height": self.base_height[done_ids].clone(),
+                "final_gravity_z": self.projected_gravity[done_ids, 2].clone(),
             }
             self.reset_idx(done_ids)
         self.obs = compute_observations(self)

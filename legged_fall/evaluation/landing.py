@@ -41,11 +41,13 @@ def classify(gravity_z: np.ndarray) -> np.ndarray:
     return codes
 
 
-def success_by_landing(landing: np.ndarray, success: np.ndarray) -> dict[str, dict]:
-    """Per class: episodes, their share, successes and success rate (None where a class has no episode).
+def success_by_landing(landing: np.ndarray, success: np.ndarray, final_gravity_z: np.ndarray) -> dict[str, dict]:
+    """Per class: episodes, their share, successes and success rate, and how many end upright (the belly band
+    at the horizon: righted, whether or not standing) and their rate (rates None where a class has no episode).
 
     "none" is listed only when some episode has no landing.
     """
+    upright = classify(final_gravity_z) == BELLY
     total = max(len(landing), 1)
     out = {}
     for code in (*CLASSES, NONE):
@@ -53,7 +55,7 @@ def success_by_landing(landing: np.ndarray, success: np.ndarray) -> dict[str, di
         n = int(mask.sum())
         if code == NONE and n == 0:
             continue
-        k = int(success[mask].sum())
+        k, u = int(success[mask].sum()), int(upright[mask].sum())
         out[NAMES[code]] = {"episodes": n, "share": n / total, "successes": k,
-                            "success_rate": k / n if n else None}
+                            "success_rate": k / n if n else None, "upright": u, "upright_rate": u / n if n else None}
     return out

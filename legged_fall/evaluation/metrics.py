@@ -30,6 +30,7 @@ class EpisodeBatch:
     success: np.ndarray  # (episodes,) bool
     landing_gravity_z: np.ndarray  # (episodes,) projected gravity z when the actuators came back (NaN: never)
     landing: np.ndarray  # (episodes,) int8 landing class of landing_gravity_z (landing.BELLY, SIDE, BACK, NONE)
+    final_gravity_z: np.ndarray  # (episodes,) projected gravity z at the horizon
 
     @staticmethod
     def concatenate(batches: list[EpisodeBatch]) -> EpisodeBatch:
@@ -54,6 +55,7 @@ class Recorder:
         self.active_steps = torch.zeros(env.num_envs, device=env.device)
         self.episode_return = torch.zeros(env.num_envs, device=env.device)
         self.success = None
+        self.final_gz = torch.full((env.num_envs,), float("nan"), device=env.device)
         # the episodes' disabled periods (at the horizon the env has already reset to the next episode's)
         self.disabled_steps = env.disabled_steps.clone()
         self.base_mass = env.damage.masses[:, 0].clone()  # this episode's randomised base mass
@@ -89,6 +91,7 @@ class Recorder:
             if self.success is None:
                 self.success = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
             self.success[end["env_ids"]] = end["success"]
+            self.final_gz[end["env_ids"]] = end["final_gravity_z"]
         self._record_landing(None if end is None else end["env_ids"])
         self.rows["base_height"].append(height)
         self.rows["active"].append(active)
@@ -102,7 +105,8 @@ class Recorder:
         success = np.zeros(self.env.num_envs, bool) if self.success is None else self.success.cpu().numpy()
         gz = self.landing_gz.cpu().numpy()
         return EpisodeBatch(**series, mean_abs_torque=mean_torque, episode_return=self.episode_return.cpu().numpy(),
-                            success=success, landing_gravity_z=gz, landing=landing.classify(gz))
+                            success=success, landing_gravity_z=gz, landing=landing.classify(gz),
+                            final_gravity_z=self.final_gz.cpu().numpy())
 
 
 def _mean(values: np.ndarray) -> float | None:
@@ -176,5 +180,5 @@ def summarize(b: EpisodeBatch, leg_columns: slice) -> dict:
         "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, leg_columns].mean()),
         "final_base_height_mean_m": float(b.base_height[:, -1].mean()),
         **{part: damage_figures(b, masks[part]) for part, _ in PARTS},
-        "landing": landing.success_by_landing(b.landing, b.success),
+        "landing": landing.success_by_landing(b.landing, b.success, b.final_gravity_z),
     }

@@ -43,10 +43,11 @@ def _table(names: list[str], rows: list[tuple[str, str, str]], get) -> list[str]
     return lines
 
 
-def _landing_cell(entry: dict | None) -> str:
+def _landing_cell(entry: dict | None, key: str = "successes") -> str:
     if not entry or not entry["episodes"]:
         return "-"
-    return f"{entry['successes']}/{entry['episodes']} ({entry['success_rate']:.3f})"
+    rate = entry["success_rate" if key == "successes" else f"{key}_rate"]
+    return f"{entry[key]}/{entry['episodes']} ({rate:.3f})"
 
 
 def write_report(summaries: dict[str, dict], meta: dict, out: Path) -> tuple[Path, Path]:
@@ -72,6 +73,12 @@ def write_report(summaries: dict[str, dict], meta: dict, out: Path) -> tuple[Pat
         share = next((summaries[n]["landing"][c]["share"] for n in names if c in summaries[n]["landing"]), 0.0)
         lines.append(f"| {c} | {share:.3f} | " + " | ".join(_landing_cell(summaries[n]["landing"].get(c))
                                                            for n in names) + " |")
+    lines += ["", "Upright at the horizon (the base z-axis within 60 deg of up: righted, standing or not), per "
+              "landing class. Cells: upright/episodes (rate).", "",
+              "| landing | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for c in classes:
+        lines.append(f"| {c} | " + " | ".join(_landing_cell(summaries[n]["landing"].get(c), "upright")
+                                             for n in names) + " |")
     md_path = out / "summary.md"
     md_path.write_text("\n".join(lines) + "\n")
     return json_path, md_path
