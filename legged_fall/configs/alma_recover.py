@@ -148,9 +148,11 @@ class AlmaRecoverCfg(BaseConfig):
         dense_task_weight = 1.0  # weight of the task terms outside the task window, at first
         # HoST's assistance: an upward pull on the base, as a fraction of the robot's weight, while the drives act
         assist_force = 0.0
-        # A torque (Nm) on the base that turns it upright, full on the side and upside down, 0 when upright:
-        # random actions roll 7-14 % of side landings upright within 6 s, the policy of recipe2 4 %
-        righting_torque = 0.0
+        # A torque (Nm) on the base that turns it upright, full on the side and upside down, 0 when upright, while
+        # the drives act. Without it no policy learned to roll over: recipe2 after 1800 iterations ended 10 % of its
+        # side and 4 % of its back landings upright (zero action 11 % / 7 %). Continued with this torque from 240 Nm
+        # (its value at 1800 of the fade) to 0 at 3000: 79 % and 59 %, unassisted (1024 falls).
+        righting_torque = 600.0
 
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
