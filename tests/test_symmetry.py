@@ -152,6 +152,9 @@ OVERRIDES = [
     "env.domain_rand.added_base_mass_range=[0,0]", "env.domain_rand.friction_range=[1,1]",
     "env.actuators.arm.friction_range=[0,0]", "env.actuators.arm.delay_steps_range=[0,0]",
     "env.actuators.legs.model=ideal_pd",  # the learned leg drive need not be odd in its inputs
+    # the curriculum's righting torque mirrors too (a sign error would part the pair by rad/s); at its default
+    # 600 Nm the fast spin it gives amplifies the 1 mm centre-of-mass asymmetry past the bounds below
+    "env.curriculum.righting_torque=60",
 ]
 
 

@@ -127,10 +127,12 @@ class FallRecoveryEnv(VecEnv):
         if righting != 0.0:
             up = -self.projected_gravity  # the world's up in the base frame
             axis = torch.cross(torch.tensor([0.0, 0.0, 1.0], device=self.device).expand_as(up), up, dim=-1)
-            # upside down the cross product vanishes: roll about the base's x-axis
-            flat = axis.norm(dim=-1, keepdim=True) < 0.1
-            axis = torch.where(flat, torch.tensor([1.0, 0.0, 0.0], device=self.device).expand_as(up), axis)
-            axis = axis / axis.norm(dim=-1, keepdim=True)
+            # exactly upside down the cross product vanishes: roll about the base's x-axis. Anywhere else the
+            # normalised cross product, whose mirror image is the mirrored state's (symmetry augmentation)
+            norm = axis.norm(dim=-1, keepdim=True)
+            flat = (norm < 1e-6) & (up[:, 2:] < 0.0)
+            axis = torch.where(flat, torch.tensor([1.0, 0.0, 0.0], device=self.device).expand_as(up),
+                               axis / norm.clamp(min=1e-9))
             # full on the side and upside down, fading to 0 upright: 1 - cos(tilt), at most 1
             magnitude = righting * torch.clamp(1.0 - up[:, 2], max=1.0) * enabled
             torque = quat_rotate(self.base_quat.float(), axis) * magnitude.unsqueeze(-1)
