@@ -126,13 +126,13 @@ class FallRecoveryEnv(VecEnv):
         torque = torch.zeros_like(force)
         if righting != 0.0:
             up = -self.projected_gravity  # the world's up in the base frame
-            axis = torch.cross(torch.tensor([0.0, 0.0, 1.0], device=self.device).expand_as(up), up, dim=-1)
+            axis = torch.zeros_like(up)  # e_z x up, the base-frame axis that turns e_z toward up
+            axis[:, 0], axis[:, 1] = -up[:, 1], up[:, 0]
             # exactly upside down the cross product vanishes: roll about the base's x-axis. Anywhere else the
             # normalised cross product, whose mirror image is the mirrored state's (symmetry augmentation)
             norm = axis.norm(dim=-1, keepdim=True)
-            flat = (norm < 1e-6) & (up[:, 2:] < 0.0)
-            axis = torch.where(flat, torch.tensor([1.0, 0.0, 0.0], device=self.device).expand_as(up),
-                               axis / norm.clamp(min=1e-9))
+            axis = axis / norm.clamp(min=1e-9)
+            axis[(norm[:, 0] < 1e-6) & (up[:, 2] < 0.0)] = torch.tensor([1.0, 0.0, 0.0], device=self.device)
             # full on the side and upside down, fading to 0 upright: 1 - cos(tilt), at most 1
             magnitude = righting * torch.clamp(1.0 - up[:, 2], max=1.0) * enabled
             torque = quat_rotate(self.base_quat.float(), axis) * magnitude.unsqueeze(-1)

@@ -53,7 +53,7 @@ class RecoveryRewards:
         enabled = self.env.actuators_enabled_last_step.float()
         dense = self.env.curriculum.value("dense_task_weight")
         window = self.in_task_window().float() * (1.0 - dense) + dense
-        upright = torch.clamp(-self.env.projected_gravity[:, 2], min=0.0)
+        upright = torch.clamp(-self.env.projected_gravity[:, 2], min=0.0) if self.gated_terms else None
         total = torch.zeros(self.env.num_envs, device=self.env.device)
         for name, term in self.terms.items():
             value = term() * self.scales[name] * enabled

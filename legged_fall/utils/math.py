@@ -5,18 +5,16 @@ from __future__ import annotations
 import torch
 
 
-def quat_rotate_inverse(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
-    """Express world-frame vectors v (N, 3) in the frames of unit quaternions q (N, 4, wxyz)."""
-    w, xyz = q[:, :1], q[:, 1:]
-    t = 2.0 * torch.cross(xyz, v, dim=-1)
-    return v - w * t + torch.cross(xyz, t, dim=-1)
-
-
 def quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
     """Express vectors v (N, 3) given in the frames of unit quaternions q (N, 4, wxyz) in the world frame."""
     w, xyz = q[:, :1], q[:, 1:]
     t = 2.0 * torch.cross(xyz, v, dim=-1)
     return v + w * t + torch.cross(xyz, t, dim=-1)
+
+
+def quat_rotate_inverse(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Express world-frame vectors v (N, 3) in the frames of unit quaternions q (N, 4, wxyz)."""
+    return quat_rotate(torch.cat([q[:, :1], -q[:, 1:]], dim=-1), v)  # the conjugate rotates back
 
 
 def projected_gravity(q: torch.Tensor) -> torch.Tensor:
