@@ -112,7 +112,7 @@ def friction_cost(num_envs: int, steps: int, repeats: int) -> float:
     for value in (0.0, friction):
         sim = BatchedSim(num_envs, nthread=2)
         if value:
-            sim.add_joint_friction(alma.LEG_JOINTS, value)
+            sim.set_added_joint_friction(alma.LEG_JOINTS, value)
         sim.reset(qpos=qpos, qvel=qvel)
         sims.append(sim)
     torque = torch.zeros(num_envs, alma.NUM_JOINTS)

@@ -53,6 +53,10 @@ class FallRunner(OnPolicyRunner):
              map_location: str | None = None) -> dict:
         read_checkpoint(path, expected_task=self.task, map_location=map_location or "cpu")
         infos = super().load(path, load_cfg, strict, map_location)
+        if load_cfg is None or load_cfg.get("iteration", False):
+            # model_<i>.pt holds the state after iteration i's update; rsl_rl would run iteration i again (a second,
+            # different model_<i>.pt and Eval/ point at i), where the uninterrupted run goes on with i + 1
+            self.current_learning_iteration += 1
         if "env_state" in infos:
             self.env.load_training_state(infos["env_state"])
         if "learning_rate" in infos:

@@ -121,6 +121,16 @@ def test_controllers_see_the_same_falls():
     assert a.base_height.shape == (3, 20)
 
 
+def test_the_disabled_phase_is_the_same_under_every_drive_model():
+    # the network's legs leave their drive friction to MuJoCo's solver, the SEA's is inside its torque: both off
+    # while the drives are, so the policy (network) and the baselines (SEA) meet the same first impact
+    kw = dict(num_envs=3, curriculum__steps=0, env__episode_length_s=0.4, init_state__actuators_disabled_s=[0.3, 0.3])
+    net = evaluate_controller(make_env(**kw), ZeroActionController(), 3, seed=7)
+    sea = evaluate_controller(make_env(**kw, actuators__legs__model="sea"), DampController(5.0, 5.0), 3, seed=7)
+    np.testing.assert_allclose(net.base_height[:, :30], sea.base_height[:, :30], rtol=0, atol=1e-9)
+    assert np.abs(net.base_height[:, 30:] - sea.base_height[:, 30:]).max() > 1e-4  # then the controllers differ
+
+
 def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
     out = tmp_path / "results"
     evaluate.main(["--controllers", "freeze,damp", "--episodes", "6", "--num_envs", "3", "--out", str(out),

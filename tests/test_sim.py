@@ -101,13 +101,13 @@ def test_per_env_parameters(model):
     assert friction.shape == (2, model.ngeom, 3)
 
 
-def test_joint_friction_adds_to_the_named_joints_only(model):
+def test_joint_friction_adds_to_the_named_joints_own_per_env(model):
     # what it does to a standing robot is tested in test_closed_loop (the stance is still from 2 s on)
     sim = BatchedSim(2, nthread=2, model=model)
-    sim.add_joint_friction(alma.LEG_JOINTS, 0.3)
-    sim.add_joint_friction(alma.LEG_JOINTS[:1], 0.1)
+    sim.set_added_joint_friction(alma.LEG_JOINTS, 0.3)
+    sim.set_added_joint_friction(alma.LEG_JOINTS[:1], torch.tensor([0.0, 0.1]))  # set, not added to the 0.3
     legs = [int(model.jnt_dofadr[model.joint(j).id]) for j in alma.LEG_JOINTS]
-    expected = model.dof_frictionloss.copy()
-    expected[legs] += 0.3
-    expected[legs[0]] += 0.1
-    np.testing.assert_allclose(sim.batch.expand("dof_frictionloss"), np.broadcast_to(expected, (2, model.nv)))
+    expected = np.repeat(model.dof_frictionloss[None].copy(), 2, axis=0)
+    expected[:, legs[1:]] += 0.3
+    expected[1, legs[0]] += 0.1
+    np.testing.assert_allclose(sim.batch.expand("dof_frictionloss"), expected)

@@ -80,13 +80,17 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     assert first["infos"]["env_state"]["curriculum"]["steps"] == 2 * 20
     runner = _runner(SHORT)
     runner.load(f"{run}/model_1.pt")
-    assert runner.current_learning_iteration == 1
+    assert runner.current_learning_iteration == 2  # model_1.pt: after iteration 1; the next one is 2
     assert runner.env.curriculum.steps == 40
     assert runner.alg.learning_rate == first["infos"]["learning_rate"]
     assert torch.equal(runner.env.generator.get_state(), first["infos"]["env_state"]["generator"])
     assert torch.equal(torch.get_rng_state(), first["infos"]["torch_rng_state"])
     resumed = train.main([*args, "--max_iterations", "1", "--resume", "--load_run", run.split("/")[-1]])
-    second = torch.load(f"{resumed}/model_1.pt", weights_only=False)
+    second = torch.load(f"{resumed}/model_2.pt", weights_only=False)
+    # the resumed run goes on with the next iteration: the label and the curriculum of the uninterrupted run's
+    uninterrupted = torch.load(f"{train.main([*args, '--max_iterations', '3'])}/model_2.pt", weights_only=False)
+    assert second["iter"] == uninterrupted["iter"] == 2
+    assert second["infos"]["env_state"]["curriculum"] == uninterrupted["infos"]["env_state"]["curriculum"]
     assert second["infos"]["env_state"]["curriculum"]["steps"] == 3 * 20
 
 

@@ -41,7 +41,8 @@ def test_resume_continues_from_the_checkpoint(trained, capsys):
     assert resumed != run
     assert f"resuming from {run}/model_1.pt" in capsys.readouterr().out
     first = torch.load(f"{run}/model_1.pt", weights_only=False)
-    second = torch.load(f"{resumed}/model_1.pt", weights_only=False)  # rsl_rl resumes at the loaded iteration
+    second = torch.load(f"{resumed}/model_2.pt", weights_only=False)  # the iteration after the checkpoint's
+    assert second["iter"] == 2 and not Path(f"{resumed}/model_1.pt").exists()
 
     def adam_steps(ckpt):
         return int(next(iter(ckpt["optimizer_state_dict"]["state"].values()))["step"])

@@ -70,15 +70,22 @@ class FallRecoveryEnv(VecEnv):
     def _make_actuators(self) -> JointActuators:
         """One actuator per joint group of the robot, of the model its actuators.<group> config section names."""
         groups = {}
+        self._drive_friction = []  # (joints, Nm) the drive models leave to MuJoCo's solver
         for name, joints in self.robot.joint_groups.items():
             if not hasattr(self.cfg.actuators, name):
                 raise ValueError(f"the robot's joint group {name!r} has no actuators.{name} config section")
             actuator = make_actuator(getattr(self.cfg.actuators, name), joints, self.num_envs, self.sim.dt,
                                      self.device, self.generator)
             if actuator.joint_friction:
-                self.sim.add_joint_friction(joints, actuator.joint_friction)
+                self._drive_friction.append((joints, actuator.joint_friction))
             groups[name] = (self.robot.columns(name), actuator)
         return JointActuators(groups)
+
+    def _apply_drive_friction(self, enabled: torch.Tensor) -> None:
+        """The solver-side drive friction acts only while the drives do, as the friction inside a drive model's
+        torque (zeroed while disabled): the disabled phase, the first impact, is the same under every model."""
+        for joints, friction in self._drive_friction:
+            self.sim.set_added_joint_friction(joints, friction * enabled)
 
     def _init_buffers(self) -> None:
         n, dev = self.num_envs, self.device
@@ -160,6 +167,7 @@ class FallRecoveryEnv(VecEnv):
         target[:, self.actuated] += self.cfg.control.action_scale * self.actions
         self.joint_targets = target
         enabled = self.actuators_enabled.float().unsqueeze(-1)
+        self._apply_drive_friction(enabled[:, 0])
         self.damage.begin_step()
         self._apply_assistance()
         unstable = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)

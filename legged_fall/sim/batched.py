@@ -92,10 +92,11 @@ class BatchedSim:
         """Recompute the constants derived from edited masses (subtree masses and the like)."""
         self.batch.set_const(None if env_ids is None else np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64))
 
-    def add_joint_friction(self, joint_names: tuple[str, ...], friction: float) -> None:
-        """Add dry friction (Nm, MuJoCo frictionloss) to the named joints' own, in every environment."""
+    def set_added_joint_friction(self, joint_names: tuple[str, ...], friction: float | torch.Tensor) -> None:
+        """Dry friction (Nm, MuJoCo frictionloss) on the named joints on top of the model's own: one value or (N,)."""
         dofs = [int(self.model.jnt_dofadr[self.model.joint(name).id]) for name in joint_names]
-        self.batch.expand("dof_frictionloss")[:, dofs] += friction
+        added = torch.as_tensor(friction, dtype=torch.float64).cpu().numpy().reshape(-1, 1)
+        self.batch.expand("dof_frictionloss")[:, dofs] = self.model.dof_frictionloss[dofs] + added
 
     def masses(self) -> torch.Tensor:
         """(N, B) mass of each of the robot's robot_bodies per environment."""
