@@ -1,11 +1,13 @@
 """The alma_recover MDP: observation groups, reward terms, disabled actuators, the horizon, instability."""
 
 import math
+from types import SimpleNamespace
 
 import pytest
 import torch
 
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
+from legged_fall.envs.curriculum import FadingCurriculum
 from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
 from legged_fall.envs.observations import compute_observations
 from resources.robots import alma
@@ -122,6 +124,21 @@ def test_upright_gated_terms_pay_in_proportion_to_uprightness():
     assert side["stand_joint_position"] < 1e-6 * upright["stand_joint_position"]
     assert tilted["stand_joint_position"] == pytest.approx(0.5 * upright["stand_joint_position"], rel=1e-4)
     assert side["base_height"] > 0.0  # an ungated term still pays on the side
+
+
+def test_curriculum_holds_its_aids_until_fade_start_and_ends_them_at_steps():
+    cfg = SimpleNamespace(steps=300, fade_start=100, assist_force=0.6)
+    curriculum = FadingCurriculum(cfg)
+
+    def at(steps: int) -> float:
+        curriculum.load_state_dict({"steps": steps})
+        return curriculum.value("assist_force")
+
+    assert [at(n) for n in (0, 100, 200, 300, 400)] == pytest.approx([0.6, 0.6, 0.3, 0.0, 0.0])
+    cfg.fade_start = 0  # a fresh run's fade: from the first step
+    assert at(150) == pytest.approx(0.3)
+    cfg.steps = 0  # the paper's task
+    assert at(0) == 0.0
 
 
 def test_dense_curriculum_pays_the_task_terms_before_the_window_and_fades():

@@ -141,6 +141,9 @@ class AlmaRecoverCfg(BaseConfig):
         """
 
         steps = 144_000  # 3000 iterations of 48 steps
+        # The aids hold their values until this step count and reach 0 at `steps`: 0 for a fresh run; a resumed run
+        # sets it to its checkpoint's count for a second fade (the checkpoint's env_state.curriculum.steps)
+        fade_start = 0
         # Starting upright (Playground's Go1Getup keeps 40 % standing resets): the policy meets the goal
         # state and learns to hold it still, which the success test asks as much as standing up.
         standing_fraction = 0.5  # share of resets that start standing still with the drives on, at first

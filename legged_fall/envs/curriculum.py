@@ -4,7 +4,8 @@ from __future__ import annotations
 
 
 class FadingCurriculum:
-    """Counts the env's policy steps; each aid's value goes from its config value to 0 over cfg.steps."""
+    """Counts the env's policy steps; each aid holds its config value until cfg.fade_start, then goes to 0 at
+    cfg.steps. A resumed run gets a second fade by setting fade_start to its checkpoint's step count."""
 
     def __init__(self, cfg) -> None:
         self.cfg = cfg
@@ -13,9 +14,10 @@ class FadingCurriculum:
     def value(self, name: str) -> float:
         """The aid's current value (its config value until the fade starts, 0 once it is over)."""
         start = float(getattr(self.cfg, name))
-        if self.cfg.steps <= 0:
+        first = getattr(self.cfg, "fade_start", 0)
+        if self.cfg.steps <= first:
             return 0.0
-        return start * max(0.0, 1.0 - self.steps / self.cfg.steps)
+        return start * min(1.0, max(0.0, (self.cfg.steps - self.steps) / (self.cfg.steps - first)))
 
     def step(self) -> None:
         self.steps += 1
