@@ -126,19 +126,22 @@ def test_upright_gated_terms_pay_in_proportion_to_uprightness():
     assert side["base_height"] > 0.0  # an ungated term still pays on the side
 
 
-def test_curriculum_holds_its_aids_until_fade_start_and_ends_them_at_steps():
-    cfg = SimpleNamespace(steps=300, fade_start=100, assist_force=0.6)
+def test_curriculum_sums_its_fades_each_from_its_start_at_full_value_to_zero_at_its_end():
+    second = SimpleNamespace(start=400, steps=600, assist_force=0.5, righting_torque=100.0)
+    cfg = SimpleNamespace(steps=300, fade_start=0, assist_force=0.6, righting_torque=0.0, standup_fade=second)
     curriculum = FadingCurriculum(cfg)
 
-    def at(steps: int) -> float:
+    def at(steps: int, name: str = "assist_force") -> float:
         curriculum.load_state_dict({"steps": steps})
-        return curriculum.value("assist_force")
+        return curriculum.value(name)
 
-    assert [at(n) for n in (0, 100, 200, 300, 400)] == pytest.approx([0.6, 0.6, 0.3, 0.0, 0.0])
-    cfg.fade_start = 0  # a fresh run's fade: from the first step
-    assert at(150) == pytest.approx(0.3)
-    cfg.steps = 0  # the paper's task
-    assert at(0) == 0.0
+    assert [at(n) for n in (0, 150, 300, 399, 400, 500, 600, 700)] == pytest.approx(
+        [0.6, 0.3, 0.0, 0.0, 0.5, 0.25, 0.0, 0.0])
+    assert [at(n, "righting_torque") for n in (350, 450)] == pytest.approx([0.0, 75.0])
+    cfg.fade_start = 100  # a first fade that starts late: off before, full at its start
+    assert [at(n) for n in (50, 100, 200)] == pytest.approx([0.0, 0.6, 0.3])
+    cfg.steps = 0  # the paper's task: every aid off, the second fade's too
+    assert at(0) == 0.0 and at(450) == 0.0
 
 
 def test_dense_curriculum_pays_the_task_terms_before_the_window_and_fades():

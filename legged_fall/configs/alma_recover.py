@@ -135,14 +135,13 @@ class AlmaRecoverCfg(BaseConfig):
             joint_acceleration = -1e-8
 
     class curriculum:
-        """Training aids that fade out linearly over the first `steps` policy steps of each env (0: none).
+        """Training aids that fade out linearly (legged_fall/envs/curriculum.py); steps = 0: none.
 
-        At the end of the fade the task is the paper's. The state (steps taken) is saved in checkpoints.
+        The first fade takes the aids below from fade_start to 0 at `steps`; standup_fade is a second one. After
+        both the task is the paper's. The state (steps taken per env) is saved in checkpoints.
         """
 
         steps = 144_000  # 3000 iterations of 48 steps
-        # The aids hold their values until this step count and reach 0 at `steps`: 0 for a fresh run; a resumed run
-        # sets it to its checkpoint's count for a second fade (the checkpoint's env_state.curriculum.steps)
         fade_start = 0
         # Starting upright (Playground's Go1Getup keeps 40 % standing resets): the policy meets the goal
         # state and learns to hold it still, which the success test asks as much as standing up.
@@ -156,6 +155,16 @@ class AlmaRecoverCfg(BaseConfig):
         # side and 4 % of its back landings upright (zero action 11 % / 7 %). Continued with this torque from 240 Nm
         # (its value at 1800 of the fade) to 0 at 3000: 79 % and 59 %, unassisted (1024 falls).
         righting_torque = 600.0
+
+        class standup_fade:
+            """From sitting to standing: after the first fade the policy turned itself over but ended sitting on
+            its rear (base 0.44 m, tilted 57 deg; 0 of 98 sitting robots stood up with zero actions, 0 with a pull
+            alone). A pull and a righting torque, switched on at `start`, fade to 0 at `steps`."""
+
+            start = 153_600  # iteration 3200
+            steps = 182_400  # iteration 3800
+            assist_force = 0.5  # share of the robot's weight
+            righting_torque = 300.0  # Nm
 
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)

@@ -2,22 +2,37 @@
 
 from __future__ import annotations
 
+FADE_SECTIONS = ("standup_fade",)  # curriculum subsections that are fades of their own, after the first
+
 
 class FadingCurriculum:
-    """Counts the env's policy steps; each aid holds its config value until cfg.fade_start, then goes to 0 at
-    cfg.steps. A resumed run gets a second fade by setting fade_start to its checkpoint's step count."""
+    """Counts the env's policy steps and gives each aid's value, summed over the fades that hold it.
+
+    A fade switches its aids on at its start at their config values and takes them linearly to 0 at its end:
+    the curriculum section itself from fade_start to steps, then each of FADE_SECTIONS from start to steps.
+    steps = 0 turns every aid off (the paper's task).
+    """
 
     def __init__(self, cfg) -> None:
         self.cfg = cfg
         self.steps = 0
 
+    def _fades(self):
+        yield getattr(self.cfg, "fade_start", 0), self.cfg.steps, self.cfg
+        for name in FADE_SECTIONS:
+            fade = getattr(self.cfg, name, None)
+            if fade is not None:
+                yield fade.start, fade.steps, fade
+
     def value(self, name: str) -> float:
-        """The aid's current value (its config value until the fade starts, 0 once it is over)."""
-        start = float(getattr(self.cfg, name))
-        first = getattr(self.cfg, "fade_start", 0)
-        if self.cfg.steps <= first:
+        """The aid's current value: per fade, its config value at the fade's start, 0 before it and at its end."""
+        if self.cfg.steps <= 0:
             return 0.0
-        return start * min(1.0, max(0.0, (self.cfg.steps - self.steps) / (self.cfg.steps - first)))
+        total = 0.0
+        for start, end, fade in self._fades():
+            if end > start and start <= self.steps and hasattr(fade, name):
+                total += float(getattr(fade, name)) * max(0.0, (end - self.steps) / (end - start))
+        return total
 
     def step(self) -> None:
         self.steps += 1
