@@ -1,5 +1,7 @@
 """The training recipe's machinery: critic scale, curricula and resume state in checkpoints, in-training evaluation."""
 
+from pathlib import Path
+
 import torch
 
 import legged_fall.tasks  # noqa: F401
@@ -118,3 +120,9 @@ def test_learning_curve_of_a_run_with_evaluations(tmp_path):
     assert rows[0] == "iteration,env_steps,hours,success_rate,final_base_height,return"
     assert [r.split(",")[:2] for r in rows[1:]] == [["0", str(16 * 20)], ["1", str(2 * 16 * 20)]]
     assert (out / "learning_curve.png").stat().st_size > 10_000
+    # a resumed run chains on: its iteration follows, its hours add to the first run's
+    resumed = train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "1", "--resume",
+                          "--checkpoint", f"{run}/model_1.pt", *[a for o in overrides for a in ("--override", o)]])
+    chained = learning_curve.read_curve([Path(run), Path(resumed)])
+    assert [r["iteration"] for r in chained] == [0, 1, 2]
+    assert chained[2]["env_steps"] == 3 * 16 * 20 and chained[2]["hours"] > chained[1]["hours"] > 0.0

@@ -1,10 +1,12 @@
-"""The deterministic learning curve of a run: Eval/* (mean actions on fixed falls) against env steps and hours.
+"""The deterministic learning curve of a training: Eval/* (mean actions on fixed falls) against env steps and hours.
 
-    python -m legged_fall.scripts.learning_curve --run logs/alma_recover/<run> [--out DIR]
+    python -m legged_fall.scripts.learning_curve --run logs/alma_recover/<run> [<resumed run> ...] [--out DIR]
 
-Reads the run's TensorBoard events and configs; writes learning_curve.csv and learning_curve.png to --out
-(default: the run folder). Wall-clock hours count from the run's first logged iteration; a resumed run is
-its own folder, so its hours start again.
+Reads the runs' TensorBoard events and configs; writes learning_curve.csv and learning_curve.png to --out
+(default: the last run folder). Several run folders, in training order, are one training resumed from each
+other: every events file (one per training process) adds the wall-clock time it ran to the hours, so the
+hours are training time on the machine, without the pauses between processes; an iteration already read keeps
+its first evaluation.
 """
 
 from __future__ import annotations
@@ -23,25 +25,37 @@ import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first
 FIGURES = ("success_rate", "final_base_height", "return")
 
 
-def read_curve(run: Path) -> list[dict[str, float]]:
-    """One row per evaluated checkpoint: iteration, env steps, hours since the first iteration, Eval/* figures."""
-    events = EventAccumulator(str(run), size_guidance={"scalars": 0})
-    events.Reload()
-    tags = events.Tags()["scalars"]
-    if "Eval/success_rate" not in tags:
-        raise SystemExit(f"{run} has no Eval/success_rate: train with train.runner.eval_episodes > 0")
-    env_cfg = yaml.safe_load((run / "env.yaml").read_text())
-    train_cfg = yaml.safe_load((run / "train.yaml").read_text())
-    steps_per_iteration = env_cfg["env"]["num_envs"] * train_cfg["runner"]["num_steps_per_env"]
-    start = min(e.wall_time for tag in tags for e in events.Scalars(tag))
-    series = {name: {e.step: e for e in events.Scalars(f"Eval/{name}")} for name in FIGURES}
-    rows = []
-    for it, event in sorted(series["success_rate"].items()):
-        row = {"iteration": it, "env_steps": (it + 1) * steps_per_iteration,
-               "hours": (event.wall_time - start) / 3600.0}
-        row.update({name: series[name][it].value for name in FIGURES if it in series[name]})
-        rows.append(row)
-    return rows
+def read_curve(runs: list[Path]) -> list[dict[str, float]]:
+    """One row per evaluated iteration: iteration, env steps, training hours so far, Eval/* figures."""
+    rows, hours_before = {}, 0.0
+    for run in runs:
+        env_cfg = yaml.safe_load((run / "env.yaml").read_text())
+        train_cfg = yaml.safe_load((run / "train.yaml").read_text())
+        steps_per_iteration = env_cfg["env"]["num_envs"] * train_cfg["runner"]["num_steps_per_env"]
+        files = sorted(run.glob("events.out.tfevents.*"))
+        if not files:
+            raise SystemExit(f"{run} has no TensorBoard events file")
+        for file in files:
+            events = EventAccumulator(str(file), size_guidance={"scalars": 0})
+            events.Reload()
+            tags = events.Tags()["scalars"]
+            if not tags:
+                continue
+            times = [e.wall_time for tag in tags for e in events.Scalars(tag)]
+            start = min(times)
+            if "Eval/success_rate" in tags:
+                series = {name: {e.step: e for e in events.Scalars(f"Eval/{name}")} for name in FIGURES}
+                for it, event in sorted(series["success_rate"].items()):
+                    if it in rows:
+                        continue
+                    row = {"iteration": it, "env_steps": (it + 1) * steps_per_iteration,
+                           "hours": hours_before + (event.wall_time - start) / 3600.0}
+                    row.update({name: series[name][it].value for name in FIGURES if it in series[name]})
+                    rows[it] = row
+            hours_before += (max(times) - start) / 3600.0
+    if not rows:
+        raise SystemExit(f"{', '.join(map(str, runs))}: no Eval/success_rate (train.runner.eval_episodes > 0)")
+    return [rows[it] for it in sorted(rows)]
 
 
 def plot(rows: list[dict[str, float]], path: Path, title: str) -> None:
@@ -63,17 +77,18 @@ def plot(rows: list[dict[str, float]], path: Path, title: str) -> None:
 
 def main(argv: list[str] | None = None) -> Path:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--run", type=Path, required=True, help="run folder with TensorBoard events and env/train.yaml")
-    parser.add_argument("--out", type=Path, default=None, help="output folder (default: the run folder)")
+    parser.add_argument("--run", type=Path, nargs="+", required=True,
+                        help="run folder(s) with TensorBoard events and env/train.yaml; resumed runs in training order")
+    parser.add_argument("--out", type=Path, default=None, help="output folder (default: the last run folder)")
     args = parser.parse_args(argv)
-    out = args.out or args.run
+    out = args.out or args.run[-1]
     out.mkdir(parents=True, exist_ok=True)
     rows = read_curve(args.run)
     with open(out / "learning_curve.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    plot(rows, out / "learning_curve.png", args.run.name)
+    plot(rows, out / "learning_curve.png", " + ".join(run.name for run in args.run))
     last = rows[-1]
     print(f"wrote {out / 'learning_curve.csv'} and .png: {len(rows)} evaluations; last at iteration "
           f"{last['iteration']} ({last['env_steps'] / 1e6:.1f} M steps, {last['hours']:.2f} h): success "
