@@ -4,9 +4,9 @@
 
 Reads the runs' TensorBoard events and configs; writes learning_curve.csv and learning_curve.png to --out
 (default: the last run folder). Several run folders, in training order, are one training resumed from each
-other: every events file (one per training process) adds the wall-clock time it ran to the hours, so the
-hours are training time on the machine, without the pauses between processes; an iteration already read keeps
-its first evaluation.
+other (one events file per training process): a process replaces the earlier ones' evaluations from its first
+iteration on, so a resume from an earlier checkpoint (a fork) keeps its own lineage, and its hours go on from
+that point: training time on the machine, without the pauses between processes.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ FIGURES = ("success_rate", "final_base_height", "return")
 
 def read_curve(runs: list[Path]) -> list[dict[str, float]]:
     """One row per evaluated iteration: iteration, env steps, training hours so far, Eval/* figures."""
-    rows, hours_before = {}, 0.0
+    rows: dict[int, dict[str, float]] = {}
     for run in runs:
         env_cfg = yaml.safe_load((run / "env.yaml").read_text())
         train_cfg = yaml.safe_load((run / "train.yaml").read_text())
@@ -39,20 +39,22 @@ def read_curve(runs: list[Path]) -> list[dict[str, float]]:
             events = EventAccumulator(str(file), size_guidance={"scalars": 0})
             events.Reload()
             tags = events.Tags()["scalars"]
-            if not tags:
+            if "Eval/success_rate" not in tags:
                 continue
-            times = [e.wall_time for tag in tags for e in events.Scalars(tag)]
-            start = min(times)
-            if "Eval/success_rate" in tags:
-                series = {name: {e.step: e for e in events.Scalars(f"Eval/{name}")} for name in FIGURES}
-                for it, event in sorted(series["success_rate"].items()):
-                    if it in rows:
-                        continue
-                    row = {"iteration": it, "env_steps": (it + 1) * steps_per_iteration,
-                           "hours": hours_before + (event.wall_time - start) / 3600.0}
-                    row.update({name: series[name][it].value for name in FIGURES if it in series[name]})
-                    rows[it] = row
-            hours_before += (max(times) - start) / 3600.0
+            scalars = [e for tag in tags for e in events.Scalars(tag)]
+            # a process resumed from a checkpoint replaces what the earlier ones logged from its first iteration on
+            # (a resume from an earlier checkpoint forks the training); its hours go on from the fork's
+            first = min(e.step for e in events.Scalars("Perf/total_fps"))  # logged every iteration, by iteration
+            # (before commit 303628b a resume ran the checkpoint's iteration again: first is then that iteration)
+            hours_before = max((row["hours"] for it, row in rows.items() if it <= first), default=0.0)
+            rows = {it: row for it, row in rows.items() if it < first}
+            start = min(e.wall_time for e in scalars)
+            series = {name: {e.step: e for e in events.Scalars(f"Eval/{name}")} for name in FIGURES}
+            for it, event in sorted(series["success_rate"].items()):
+                row = {"iteration": it, "env_steps": (it + 1) * steps_per_iteration,
+                       "hours": hours_before + (event.wall_time - start) / 3600.0}
+                row.update({name: series[name][it].value for name in FIGURES if it in series[name]})
+                rows[it] = row
     if not rows:
         raise SystemExit(f"{', '.join(map(str, runs))}: no Eval/success_rate (train.runner.eval_episodes > 0)")
     return [rows[it] for it in sorted(rows)]
