@@ -126,3 +126,9 @@ def test_learning_curve_of_a_run_with_evaluations(tmp_path):
     chained = learning_curve.read_curve([Path(run), Path(resumed)])
     assert [r["iteration"] for r in chained] == [0, 1, 2]
     assert chained[2]["env_steps"] == 3 * 16 * 20 and chained[2]["hours"] > chained[1]["hours"] > 0.0
+    # a fork from the first checkpoint: its own iteration 1 replaces the first run's, and the first run's 2 is gone
+    fork = train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "1", "--resume",
+                       "--checkpoint", f"{run}/model_0.pt", *[a for o in overrides for a in ("--override", o)]])
+    forked = learning_curve.read_curve([Path(run), Path(resumed), Path(fork)])
+    assert [r["iteration"] for r in forked] == [0, 1]
+    assert forked[1]["hours"] > forked[0]["hours"] and forked[1]["hours"] != chained[1]["hours"]
