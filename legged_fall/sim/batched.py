@@ -62,6 +62,8 @@ class BatchedSim:
         self.num_envs = num_envs
         self.device = torch.device(device)
         self.dt = float(self.model.opt.timestep)
+        # per policy step the env sets the drives' friction by joint name: look the dofs up once
+        self._dof_of = {self.model.joint(j).name: int(self.model.jnt_dofadr[j]) for j in range(self.model.njnt)}
         self.max_joint_vel = max_joint_vel
         self.layout: SensorLayout = sensor_layout(robot)
         self.batch = Batch(self.model, nsim=num_envs, nthread=nthread)
@@ -94,7 +96,7 @@ class BatchedSim:
 
     def set_added_joint_friction(self, joint_names: tuple[str, ...], friction: float | torch.Tensor) -> None:
         """Dry friction (Nm, MuJoCo frictionloss) on the named joints on top of the model's own: one value or (N,)."""
-        dofs = [int(self.model.jnt_dofadr[self.model.joint(name).id]) for name in joint_names]
+        dofs = [self._dof_of[name] for name in joint_names]
         added = torch.as_tensor(friction, dtype=torch.float64).cpu().numpy().reshape(-1, 1)
         self.batch.expand("dof_frictionloss")[:, dofs] = self.model.dof_frictionloss[dofs] + added
 
