@@ -99,7 +99,7 @@ def make_arm(n: int, friction=(0.0, 0.0), delay=(0, 3)) -> DelayedFrictionPD:
 
 
 def test_arm_delay_is_exact_per_env():
-    """The position target arrives d steps late; the PD acts on the current q, qd; friction comes off it."""
+    """The position target arrives d steps late; the PD acts on the current q, qd; friction is the solver's."""
     torch.manual_seed(1)
     n, steps = 40, 12
     kp, kd = alma.ARM_PD_GAINS
@@ -108,33 +108,28 @@ def test_arm_delay_is_exact_per_env():
     assert set(delays.tolist()) == {0, 1, 2, 3}
     targets = 0.5 * torch.rand(steps, n, 6) - 0.25
     q = 0.2 * torch.rand(steps, n, 6) - 0.1
-    # every joint moving (|qd| >= 0.05 > the stick speed), so friction is f sign(qd)
-    qd = (0.05 + 0.25 * torch.rand(steps, n, 6)) * torch.where(torch.rand(steps, n, 6) < 0.5, -1.0, 1.0)
+    qd = 0.6 * torch.rand(steps, n, 6) - 0.3
     out = torch.stack([arm.compute(targets[k], q[k], qd[k]) for k in range(steps)])
     for env, d in enumerate(delays.tolist()):
         # the episode's first target stands for the ones before it
         seen = targets[(torch.arange(steps) - d).clamp(min=0), env]
-        expected = kp * (seen - q[:, env]) - kd * qd[:, env] - arm.friction[env] * torch.sign(qd[:, env])
+        expected = kp * (seen - q[:, env]) - kd * qd[:, env]
         assert torch.allclose(out[:, env], expected, atol=1e-5), f"env {env} delay {d}"
     # a reset env draws a new delay, and its first target fills its history: full torque at once
     arm.reset(torch.tensor([0, 1]))
     first = arm.compute(targets[0], q[0], qd[0])
     for env in (0, 1):
-        expected = kp * (targets[0, env] - q[0, env]) - kd * qd[0, env] - arm.friction[env] * torch.sign(qd[0, env])
+        expected = kp * (targets[0, env] - q[0, env]) - kd * qd[0, env]
         assert torch.allclose(first[env], expected, atol=1e-5)
 
 
-def test_arm_friction_opposes_motion_and_sticks():
+def test_arm_friction_is_drawn_per_episode_and_joint_for_the_solver():
     arm = make_arm(200, friction=(0.1, 0.5), delay=(0, 0))
-    f = arm.friction
-    assert f.min() >= 0.1 and f.max() <= 0.5 and f.std() > 0.05
-    zero = torch.zeros(200, 6)
-    target = torch.full((200, 6), 0.1)  # 6 Nm of PD torque
-    moving = arm.compute(target, zero, torch.full((200, 6), 1.0))
-    assert torch.allclose(moving, 6.0 - 5.0 * 1.0 - f, atol=1e-5)  # kd 5 at 1 rad/s, friction against it
-    small = torch.full((200, 6), 0.003)  # 0.18 Nm: less than most frictions, the joint stays stuck
-    stuck = arm.compute(small, zero, zero)
-    assert torch.allclose(stuck, (0.18 - f).clamp(min=0.0), atol=1e-5)
+    f = arm.joint_friction
+    assert f.shape == (200, 6) and f.min() >= 0.1 and f.max() <= 0.5 and f.std() > 0.05
+    before = f.clone()
+    arm.reset(torch.tensor([0, 1]))
+    assert not torch.equal(arm.joint_friction[:2], before[:2]) and torch.equal(arm.joint_friction[2:], before[2:])
 
 
 # -- actuator network -------------------------------------------------------------------------------

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import pytest
 import torch
 
 from legged_fall.actuator_training.drive_rig import Links, run_rig
@@ -12,6 +13,7 @@ from legged_fall.actuators.actuator_net import ActuatorNet, resolve_network_path
 from legged_fall.actuators.arm_drive import DelayedFrictionPD
 from legged_fall.actuators.net_model import HISTORY_S, NUM_INPUTS, TORQUE_HOLD_S, load_network
 from legged_fall.evaluation.closed_loop import STANDING_START, hold_rollout
+from legged_fall.registry import make_cfgs, make_env
 from legged_fall.scripts.generate_drive_data import Excitation, generate_with_links
 from resources.robots import alma
 
@@ -62,6 +64,35 @@ def test_arm_at_the_largest_delay_comes_to_rest_within_1s():
                             delay_steps_range=(3, 3))
     speed = speeds_after_step(arm, free_links(0.02, 0.03, 0.04))[round(1.0 / DT):].max(dim=0).values
     assert (speed < AT_REST).all(), speed
+
+
+def test_kicked_arm_with_friction_comes_to_rest_on_a_standing_robot():
+    # The arm's friction as a torque f sign(qd) computed once a physics step made the last wrist joint chatter
+    # for good after a kick: qd +-0.073 rad/s every other step, its angle still, in all 8 envs.
+    n = 8
+    env_cfg, _ = make_cfgs("alma_recover", [f"env.env.num_envs={n}", "env.observations.noise.enabled=false",
+                                            "env.curriculum.steps=0", *STANDING_START,
+                                            "env.actuators.arm.friction_range=[0.5, 0.5]",
+                                            "env.actuators.arm.delay_steps_range=[0, 0]"])
+    env = make_env("alma_recover", env_cfg, seed=0)
+    actions = torch.zeros(n, env.num_actions)
+    cols = env.robot.columns("arm")
+    arm = list(range(cols.start, cols.stop))
+    peak = torch.zeros(n, len(arm))
+    with torch.inference_mode():
+        env.reset()
+        for k in range(200):
+            if k == 50:
+                qpos, qvel = env.sim.state_arrays()
+                qvel[:, 6 + cols.start:6 + cols.stop] = torch.linspace(-0.3, 0.3, n).unsqueeze(-1).numpy()
+                env.sim.reset(None, qpos, qvel)
+            env.step(actions)
+            if k == 60:  # the friction acts at the solver, at its drawn value, while the drives are on
+                dof_friction = env.sim.batch.expanded("dof_frictionloss")[:, [6 + j for j in arm]]
+                assert dof_friction == pytest.approx(env.actuators["arm"].joint_friction.numpy())
+            if k >= 150:
+                peak = torch.maximum(peak, env.joint_vel[:, arm].abs())
+    assert (peak < AT_REST).all(), peak
 
 
 def test_falls_held_by_the_network_come_to_rest():

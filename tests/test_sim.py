@@ -111,3 +111,8 @@ def test_joint_friction_adds_to_the_named_joints_own_per_env(model):
     expected[:, legs[1:]] += 0.3
     expected[1, legs[0]] += 0.1
     np.testing.assert_allclose(sim.batch.expand("dof_frictionloss"), expected)
+    per_joint = torch.tensor([[0.1, 0.2], [0.3, 0.4]])  # (N, J): per env and joint
+    sim.set_added_joint_friction(alma.ARM_JOINTS[:2], per_joint)
+    arm = [int(model.jnt_dofadr[model.joint(j).id]) for j in alma.ARM_JOINTS[:2]]
+    expected[:, arm] += per_joint.numpy()
+    np.testing.assert_allclose(sim.batch.expand("dof_frictionloss"), expected)

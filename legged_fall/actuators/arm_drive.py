@@ -1,4 +1,4 @@
-"""Arm drive: joint PD with per-episode random Coulomb joint friction and a random delay of its position command."""
+"""Arm drive: joint PD with a random delay of its position command and per-episode random Coulomb joint friction."""
 
 from __future__ import annotations
 
@@ -6,19 +6,18 @@ import torch
 
 from legged_fall.actuators.ideal_pd import IdealPD
 
-# Below this joint speed (rad/s) a joint counts as stuck: friction then only eats into the drive torque
-STICK_SPEED = 0.01
-
 
 class DelayedFrictionPD(IdealPD):
-    """IdealPD whose position target arrives a random whole number of physics steps late, minus Coulomb friction.
+    """IdealPD whose position target arrives a random whole number of physics steps late, with Coulomb friction.
 
     The delay is where it is on the robot: in the command that reaches the drive over the bus. The drive's
     own joint loop closes at its own high rate on its own encoder, so its damping acts on the current
     joint velocity; delaying the whole PD torque instead would put the damping a quarter period late on
     the light wrist joints and make them ring. Per episode (on reset) each env draws one delay in
-    [delay_steps_range] (inclusive) and each of its joints a friction torque in friction_range. The
-    envelope bounds the total joint torque.
+    [delay_steps_range] (inclusive) and each of its joints a friction torque in friction_range, which the
+    simulator's solver applies (joint_friction): as a torque f sign(qd) computed here once a physics step, it
+    made a resting wrist chatter at the physics rate (qd +-0.07 rad/s every other step, its angle still), which
+    fails the 0.01 rad/s stillness test. The envelope bounds the drive torque.
     """
 
     def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
@@ -63,11 +62,10 @@ class DelayedFrictionPD(IdealPD):
                                                   generator=self.generator)
         self._fresh[env_ids] = True
 
-    def friction_torque(self, tau: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
-        """Coulomb friction against the motion, or against the drive torque while the joint is stuck."""
-        moving = qd.abs() > STICK_SPEED
-        # a stuck joint's friction cancels up to its magnitude of drive torque and never drives the joint
-        return torch.where(moving, self.friction * torch.sign(qd), torch.clamp(tau, -self.friction, self.friction))
+    @property
+    def joint_friction(self) -> torch.Tensor:
+        """(N, J) this episode's friction torques (Nm), for the solver."""
+        return self.friction
 
     def compute(self, q_target: torch.Tensor, q: torch.Tensor, qd: torch.Tensor) -> torch.Tensor:
         self._ptr = (self._ptr + 1) % self._depth
@@ -78,4 +76,4 @@ class DelayedFrictionPD(IdealPD):
             self._fresh[fresh] = False
         delayed = self._targets[(self._ptr - self.delay_steps) % self._depth, self._env_rows].to(q.dtype)
         tau = self.pd_torque(delayed, q, qd)
-        return self.clip(tau - self.friction_torque(tau, qd), qd)
+        return self.clip(tau, qd)

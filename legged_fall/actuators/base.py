@@ -10,9 +10,10 @@ import torch
 class Actuator(ABC):
     """Torque model for one joint group (legs or arm) of every environment, with per-env state."""
 
-    # Dry friction (Nm) that the simulator's constraint solver applies at these joints (MuJoCo frictionloss):
-    # stiction that a model's torque cannot hold, as a torque computed once per step chatters around v = 0.
-    joint_friction: float = 0.0
+    # Dry friction (Nm) that the simulator's constraint solver applies at these joints (MuJoCo frictionloss), one
+    # value or (N, J) per env: stiction that a model's torque cannot hold, as a torque computed once per step
+    # chatters around v = 0.
+    joint_friction: float | torch.Tensor = 0.0
 
     def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
                  generator: torch.Generator | None = None) -> None:

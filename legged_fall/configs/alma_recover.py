@@ -75,7 +75,7 @@ class AlmaRecoverCfg(BaseConfig):
             kp, kd = alma.ARM_PD_GAINS
             torque_limit = alma.ARM_TORQUE_LIMIT
             velocity_limit = alma.ARM_VELOCITY_LIMIT
-            friction_range = [0.0, 0.5]  # Nm of Coulomb friction per joint, drawn per episode
+            friction_range = [0.0, 0.5]  # Nm of Coulomb friction per joint, drawn per episode, applied by the solver
             delay_steps_range = [0, 3]  # physics steps (0-15 ms) of torque delay, drawn per episode
 
     class observations:

@@ -70,22 +70,24 @@ class FallRecoveryEnv(VecEnv):
     def _make_actuators(self) -> JointActuators:
         """One actuator per joint group of the robot, of the model its actuators.<group> config section names."""
         groups = {}
-        self._drive_friction = []  # (joints, Nm) the drive models leave to MuJoCo's solver
+        self._drive_friction = []  # (joints, actuator) whose joint_friction the solver applies
         for name, joints in self.robot.joint_groups.items():
             if not hasattr(self.cfg.actuators, name):
                 raise ValueError(f"the robot's joint group {name!r} has no actuators.{name} config section")
             actuator = make_actuator(getattr(self.cfg.actuators, name), joints, self.num_envs, self.sim.dt,
                                      self.device, self.generator)
-            if actuator.joint_friction:
-                self._drive_friction.append((joints, actuator.joint_friction))
+            if torch.is_tensor(actuator.joint_friction) or actuator.joint_friction:
+                self._drive_friction.append((joints, actuator))
             groups[name] = (self.robot.columns(name), actuator)
         return JointActuators(groups)
 
     def _apply_drive_friction(self, enabled: torch.Tensor) -> None:
         """The solver-side drive friction acts only while the drives do, as the friction inside a drive model's
         torque (zeroed while disabled): the disabled phase, the first impact, is the same under every model."""
-        for joints, friction in self._drive_friction:
-            self.sim.set_added_joint_friction(joints, friction * enabled)
+        for joints, actuator in self._drive_friction:
+            friction = actuator.joint_friction  # per episode: redrawn at resets
+            on = enabled.unsqueeze(-1) if torch.is_tensor(friction) and friction.dim() == 2 else enabled
+            self.sim.set_added_joint_friction(joints, friction * on)
 
     def _init_buffers(self) -> None:
         n, dev = self.num_envs, self.device

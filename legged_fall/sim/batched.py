@@ -95,9 +95,11 @@ class BatchedSim:
         self.batch.set_const(None if env_ids is None else np.asarray(torch.as_tensor(env_ids).cpu(), dtype=np.int64))
 
     def set_added_joint_friction(self, joint_names: tuple[str, ...], friction: float | torch.Tensor) -> None:
-        """Dry friction (Nm, MuJoCo frictionloss) on the named joints on top of the model's own: one value or (N,)."""
+        """Dry friction (Nm, MuJoCo frictionloss) on the named joints on top of the model's own: one value, (N,)
+        per env, or (N, J) per env and joint."""
         dofs = [self._dof_of[name] for name in joint_names]
-        added = torch.as_tensor(friction, dtype=torch.float64).cpu().numpy().reshape(-1, 1)
+        added = torch.as_tensor(friction, dtype=torch.float64).cpu().numpy()
+        added = added if added.ndim == 2 else added.reshape(-1, 1)
         self.batch.expand("dof_frictionloss")[:, dofs] = self.model.dof_frictionloss[dofs] + added
 
     def masses(self) -> torch.Tensor:
