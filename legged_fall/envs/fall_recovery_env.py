@@ -85,9 +85,8 @@ class FallRecoveryEnv(VecEnv):
         """The solver-side drive friction acts only while the drives do, as the friction inside a drive model's
         torque (zeroed while disabled): the disabled phase, the first impact, is the same under every model."""
         for joints, actuator in self._drive_friction:
-            friction = actuator.joint_friction  # per episode: redrawn at resets
-            on = enabled.unsqueeze(-1) if torch.is_tensor(friction) and friction.dim() == 2 else enabled
-            self.sim.set_added_joint_friction(joints, friction * on)
+            # read every step: a per-episode draw changes at resets; one value broadcasts over the joints as (N, 1)
+            self.sim.set_added_joint_friction(joints, actuator.joint_friction * enabled.unsqueeze(-1))
 
     def _init_buffers(self) -> None:
         n, dev = self.num_envs, self.device
