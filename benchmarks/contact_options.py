@@ -22,6 +22,8 @@ from legged_fall.sim.model import build_spec
 
 VARIANTS = {
     "shipped (pyramidal, condim 3, Newton, impratio 30)": {},
+    "link-on-link contacts soft (MuJoCo's default)": {"link_contacts": ((0.9, 0.95, 0.001, 0.5, 2), (0.02, 1.0))},
+    "link-on-link contacts rigid at damping ratio 1": {"link_contacts": ((0.99, 0.999, 0.001, 0.5, 2), (0.02, 1.0))},
     "impratio 1": {"impratio": 1.0},
     "impratio 10": {"impratio": 10.0},
     "elliptic cone": {"cone": mujoco.mjtCone.mjCONE_ELLIPTIC},
@@ -30,7 +32,7 @@ VARIANTS = {
     "CG solver": {"solver": mujoco.mjtSolver.mjSOL_CG},
     "robot-ground contacts only (no self-collision)": {"no_self_collision": True},
     "legs do not touch each other": {"no_leg_leg": True},
-    "stiffer contacts (solref 0.01 1)": {"solref": (0.01, 1.0)},
+    "stiffer ground contacts (solref 0.01 1)": {"solref": (0.01, 1.0)},
     "Newton iterations capped at 10": {"iterations": 10},
     "line-search iterations capped at 5": {"ls_iterations": 5},
 }
@@ -44,8 +46,10 @@ def variant_model(opts: dict) -> mujoco.MjModel:
     for geom in spec.geoms:
         if "condim" in opts:
             geom.condim = opts["condim"]
-        if "solref" in opts:
+        if "solref" in opts and geom.name == "ground":
             geom.solref = opts["solref"]
+        if "link_contacts" in opts and geom.name != "ground":
+            geom.solimp, geom.solref = opts["link_contacts"]
         if opts.get("no_leg_leg") and geom.contype == 2:
             geom.conaffinity = 1 | 4 | 8
         if opts.get("no_self_collision") and geom.name != "ground":

@@ -95,6 +95,32 @@ def test_kicked_arm_with_friction_comes_to_rest_on_a_standing_robot():
     assert (peak < AT_REST).all(), peak
 
 
+def test_arm_pressed_on_the_robot_comes_to_rest():
+    # The tucked arm driven into the base and into itself (targets up to 0.3 rad past the tuck, 54 poses) on a
+    # standing robot. With MuJoCo's default soft impedance on link-on-link contacts the pressed links slipped
+    # (0.011 rad/s at 3.5 s; a standing policy's forearm at 0.011 at 6 s); rigid at damping ratio 1 six of these
+    # poses chattered at up to 1.4 rad/s.
+    grid = torch.cartesian_prod(torch.tensor([0.0, -0.3, -0.6]), torch.tensor([0.0, 0.3, 0.6]),
+                                torch.tensor([0.0, 0.5, -0.5]), torch.tensor([0.0, 0.6]))
+    n = len(grid)
+    env_cfg, _ = make_cfgs("alma_recover", [f"env.env.num_envs={n}", "env.observations.noise.enabled=false",
+                                            "env.curriculum.steps=0", *STANDING_START,
+                                            "env.actuators.arm.friction_range=[0.0, 0.0]",
+                                            "env.actuators.arm.delay_steps_range=[0, 0]"])
+    env = make_env("alma_recover", env_cfg, seed=0)
+    cols = env.robot.columns("arm")
+    actions = torch.zeros(n, env.num_actions)
+    actions[:, cols.start + 1:cols.start + 5] = grid  # SH_FLE, EL_FLE, FA_ROT, WR_FLE; action scale 0.5 rad
+    peak = torch.zeros(n)
+    with torch.inference_mode():
+        env.reset()
+        for k in range(350):
+            env.step(actions)
+            if k >= 300:
+                peak = torch.maximum(peak, env.joint_vel[:, cols.start:cols.stop].abs().max(dim=-1).values)
+    assert (peak < AT_REST).all(), peak
+
+
 def test_falls_held_by_the_network_come_to_rest():
     result = hold_rollout("alma_recover", [], num_envs=16, duration_s=6.0, seed=0)
     assert not result.oscillating.any(), result.window_rms_speed.max(dim=-1).values

@@ -81,3 +81,21 @@ def test_limp_robot_collapses_and_rests_on_the_floor(model):
     # the floor carries the robot's weight, through the contact sensors
     weight = float(model.body_subtreemass[1] * 9.81)
     assert float(sim.state.ground_force[0, :, 2].sum()) == pytest.approx(weight, rel=0.02)
+
+
+def test_link_contacts_are_rigid_and_ground_contacts_keep_the_default_impedance(model):
+    # a limp robot lying on the floor touches the ground and itself; the ground's priority keeps its contacts on
+    # MuJoCo's default parameters while link-on-link contacts take the robot's rigid, overdamped ones
+    sim = BatchedSim(1, nthread=1, model=model)
+    sim.reset(qpos=_stand_state(model))
+    sim.step(torch.zeros(1, 18), nstep=600)
+    data = sim.get_data(0)
+    contacts = data.contact[: data.ncon]
+    ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, alma.GROUND_GEOM)
+    on_ground = [c for c in contacts if ground in (c.geom1, c.geom2)]
+    link_on_link = [c for c in contacts if ground not in (c.geom1, c.geom2)]
+    assert on_ground and link_on_link
+    for c in on_ground:
+        assert tuple(c.solref) == pytest.approx((0.02, 1.0)) and c.solimp[1] == pytest.approx(0.95)
+    for c in link_on_link:
+        assert tuple(c.solref) == pytest.approx((0.02, 4.0)) and c.solimp[1] == pytest.approx(0.999)

@@ -21,7 +21,7 @@
   touches everything; legs touch legs, base and arm; base touches legs and arm; arm touches all.
   Parent-child pairs are filtered by MuJoCo.
 
-  Contact and solver settings live in scene.xml, with what they cost.
+  Contact and solver settings live in scene.xml, with what they cost; the links' own contact impedance here.
 
   Actuators: torque passthrough (motor, gear 1) on all 18 joints; the actuator models in
   legged_fall/actuators compute the torque, MuJoCo applies it. ctrlrange is the drive's peak
@@ -32,7 +32,14 @@
 
   <default>
     <joint damping="0" frictionloss="0"/>
-    <geom contype="0" conaffinity="0" condim="3" friction="1.0 0.005 0.0001" rgba="0.75 0.75 0.75 1"/>
+    <!-- Link-on-link contacts are rigid and overdamped (solimp 0.99-0.999, solref 0.02 s at damping ratio 4;
+         MuJoCo's default 0.9-0.95 at ratio 1): with the default a tucked arm pressed on the robot by its PD
+         slips at 0.01-0.02 rad/s, the success test's limit. Rigid at ratio 1 some pressed poses chatter at up to
+         1.4 rad/s and drops blow up; at ratio 2 an arm kicked against itself, with its joints' dry friction,
+         chatters at 0.05-0.15 rad/s (tests/test_closed_loop.py). Robot-ground contacts take the ground's default
+         parameters (its priority, scene.xml). -->
+    <geom contype="0" conaffinity="0" condim="3" friction="1.0 0.005 0.0001" solimp="0.99 0.999 0.001 0.5 2"
+          solref="0.02 4" rgba="0.75 0.75 0.75 1"/>
     <default class="leg">
       <geom contype="2" conaffinity="15" rgba="0.85 0.3 0.1 1"/>
       <default class="foot">
