@@ -66,15 +66,20 @@ def test_arm_at_the_largest_delay_comes_to_rest_within_1s():
     assert (speed < AT_REST).all(), speed
 
 
+def standing_env(n: int, arm_friction: float):
+    """n quiet standing robots, no observation noise or curriculum, the arm's friction fixed and its delay 0."""
+    env_cfg, _ = make_cfgs("alma_recover", [f"env.env.num_envs={n}", "env.observations.noise.enabled=false",
+                                            "env.curriculum.steps=0", *STANDING_START,
+                                            f"env.actuators.arm.friction_range=[{arm_friction}, {arm_friction}]",
+                                            "env.actuators.arm.delay_steps_range=[0, 0]"])
+    return make_env("alma_recover", env_cfg, seed=0)
+
+
 def test_kicked_arm_with_friction_comes_to_rest_on_a_standing_robot():
     # The arm's friction as a torque f sign(qd) computed once a physics step made the last wrist joint chatter
     # for good after a kick: qd +-0.073 rad/s every other step, its angle still, in all 8 envs.
     n = 8
-    env_cfg, _ = make_cfgs("alma_recover", [f"env.env.num_envs={n}", "env.observations.noise.enabled=false",
-                                            "env.curriculum.steps=0", *STANDING_START,
-                                            "env.actuators.arm.friction_range=[0.5, 0.5]",
-                                            "env.actuators.arm.delay_steps_range=[0, 0]"])
-    env = make_env("alma_recover", env_cfg, seed=0)
+    env = standing_env(n, arm_friction=0.5)
     actions = torch.zeros(n, env.num_actions)
     cols = env.robot.columns("arm")
     arm = list(range(cols.start, cols.stop))
@@ -103,11 +108,7 @@ def test_arm_pressed_on_the_robot_comes_to_rest():
     grid = torch.cartesian_prod(torch.tensor([0.0, -0.3, -0.6]), torch.tensor([0.0, 0.3, 0.6]),
                                 torch.tensor([0.0, 0.5, -0.5]), torch.tensor([0.0, 0.6]))
     n = len(grid)
-    env_cfg, _ = make_cfgs("alma_recover", [f"env.env.num_envs={n}", "env.observations.noise.enabled=false",
-                                            "env.curriculum.steps=0", *STANDING_START,
-                                            "env.actuators.arm.friction_range=[0.0, 0.0]",
-                                            "env.actuators.arm.delay_steps_range=[0, 0]"])
-    env = make_env("alma_recover", env_cfg, seed=0)
+    env = standing_env(n, arm_friction=0.0)
     cols = env.robot.columns("arm")
     actions = torch.zeros(n, env.num_actions)
     actions[:, cols.start + 1:cols.start + 5] = grid  # SH_FLE, EL_FLE, FA_ROT, WR_FLE; action scale 0.5 rad
