@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import torch
@@ -28,6 +29,9 @@ class FallPPO(PPO):
     actor's rate alone. rsl-rl-lib shares one rate: on this task the actor's KL holds it at 1e-5-3e-5, which
     starves the critic of the time-based returns it must track.
 
+    With action_std_cap ({"max": std, "from_iteration": i}), the action distribution's std is clamped to at most
+    max from iteration i on; the runner tells it the iteration it resumes at.
+
     With mask_disabled_actions, the actions an env reports as without effect (extras["actuated"] == 0: the
     drives were off) get zero advantage, so they do not enter the policy loss; the critic still learns their values.
     """
@@ -35,8 +39,16 @@ class FallPPO(PPO):
     value_error: EpisodeValueError | None = None
 
     def __init__(self, *args, critic_learning_rate: float | None = None, mask_disabled_actions: bool = False,
-                 **kwargs) -> None:
+                 action_std_cap: dict | None = None, **kwargs) -> None:
         super().__init__(*args, **kwargs)
+        self.action_std_cap = action_std_cap
+        if action_std_cap is not None:
+            distribution = getattr(self.actor, "distribution", None)
+            if not hasattr(distribution, "std_range"):
+                raise ValueError("algorithm.action_std_cap needs an actor with a Gaussian distribution (std_range); "
+                                 "set it to None for others")
+            self.uncapped_std_max = float(distribution.std_range[1])
+        self.start_iteration(0)
         self.critic_learning_rate = critic_learning_rate
         self.mask_disabled_actions = mask_disabled_actions
         self.actuated: torch.Tensor | None = None  # (T, N, 1) whether each stored action acted
@@ -48,6 +60,22 @@ class FallPPO(PPO):
                  {"params": self.critic.parameters(), "fixed_lr": critic_learning_rate}],
                 lr=self.learning_rate,
             )
+
+    def start_iteration(self, iteration: int) -> None:
+        """Set the iteration about to be collected; from action_std_cap's iteration on, its cap holds."""
+        self.iteration = iteration
+        cap = self.action_std_cap
+        if cap is None:
+            return
+        std_max = float(cap["max"]) if iteration >= cap["from_iteration"] else self.uncapped_std_max
+        distribution = self.actor.distribution
+        distribution.std_range[1] = std_max
+        distribution.log_std_range[1] = math.log(std_max)
+
+    def update(self) -> dict[str, float]:
+        losses = super().update()
+        self.start_iteration(self.iteration + 1)
+        return losses
 
     def process_env_step(
         self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict

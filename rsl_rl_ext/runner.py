@@ -27,6 +27,10 @@ class FallRunner(OnPolicyRunner):
         self._evaluated_at: int | None = None
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
 
+    def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        self.alg.start_iteration(self.current_learning_iteration)  # the iteration rsl_rl's loop starts with
+        super().learn(num_learning_iterations, init_at_random_ep_len)
+
     def save(self, path: str, infos: dict | None = None) -> None:
         infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.cfg,
                  "env_state": self.env.training_state(),

@@ -144,6 +144,42 @@ def test_curriculum_sums_its_fades_each_from_its_start_at_full_value_to_zero_at_
     assert at(0) == 0.0 and at(450) == 0.0
 
 
+def test_light_penalties_weigh_their_terms_until_their_step_and_never_in_the_paper_task():
+    light = SimpleNamespace(until=200, weight=0.1, terms=["joint_velocity"])
+    cfg = SimpleNamespace(steps=300, fade_start=0, light_penalties=light)
+    curriculum = FadingCurriculum(cfg)
+
+    def at(steps: int, name: str = "joint_velocity") -> float:
+        curriculum.load_state_dict({"steps": steps})
+        return curriculum.term_weight(name)
+
+    assert [at(n) for n in (0, 199, 200, 500)] == [0.1, 0.1, 1.0, 1.0]
+    assert at(0, "action_rate") == 1.0  # not one of its terms
+    cfg.steps = 0  # the paper's task: full penalties from the first step
+    assert at(0) == 1.0
+
+
+def test_light_penalties_scale_the_reward_the_env_pays():
+    env = make_env(num_envs=2, curriculum__steps=100)
+    env.cfg.curriculum.light_penalties.until = 50
+    place(env)
+    env.disabled_steps[:] = 0
+    env.episode_length_buf[:] = 10
+    env.joint_vel[:] = 0.5  # a moving robot: the joint-velocity penalty is non-zero
+
+    def joint_velocity_reward() -> float:
+        env.rewards.episode_sums["joint_velocity"].zero_()
+        env.rewards.compute()
+        return float(env.rewards.episode_sums["joint_velocity"][0])
+
+    light = joint_velocity_reward()
+    env.curriculum.steps = 50  # its step: the task's scale
+    full = joint_velocity_reward()
+    assert full == pytest.approx(AlmaRecoverCfg.rewards.scales.joint_velocity * env.dt
+                                 * AlmaRecoverCfg.rewards.return_scale * 18 * 0.25, rel=1e-5)
+    assert light == pytest.approx(0.1 * full, rel=1e-5)
+
+
 def test_dense_curriculum_pays_the_task_terms_before_the_window_and_fades():
     env = make_env(num_envs=2, curriculum__steps=100, curriculum__dense_task_weight=0.5)
     place(env)

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import pytest
 import torch
 
 import legged_fall.tasks  # noqa: F401
@@ -72,6 +73,37 @@ def test_actions_of_the_disabled_phase_get_no_advantage_and_the_rest_keep_theirs
     enabled = storage.observations["mdp"][..., 1]  # whether the drives act in the step the observation starts
     assert (advantages[enabled == 0] == 0).all() and (enabled == 0).sum() > 16
     assert (advantages[enabled == 1] != 0).float().mean() > 0.99
+
+
+def test_the_action_std_cap_holds_from_its_iteration_on_and_after_a_resume(tmp_path):
+    cap = ["train.algorithm.action_std_cap={max: 0.3, from_iteration: 2}"]
+
+    def capped_runner() -> FallRunner:
+        runner = _runner([*SHORT, *cap])
+        with torch.no_grad():
+            runner.alg.actor.distribution.std_param.fill_(0.8)  # above the cap, as the lineage's was when capped
+        return runner
+
+    def sampled_std(runner: FallRunner) -> float:
+        """The std the policy samples its actions with now."""
+        actor = runner.alg.get_policy()
+        with torch.no_grad():
+            actor(runner.env.get_observations(), stochastic_output=True)
+        return float(actor.output_std.mean())
+
+    runner = capped_runner()
+    runner.learn(2)  # iterations 0 and 1: not capped; the next one is
+    _, collected_std = runner.alg.storage.distribution_params  # iteration 1's rollout stays in the storage
+    assert float(collected_std.min()) > 0.7
+    assert runner.alg.iteration == 2 and sampled_std(runner) == pytest.approx(0.3)
+    assert float(runner.alg.actor.distribution.std_param.mean()) > 0.7  # clamped where used, not overwritten
+    runner.save(str(tmp_path / "model_1.pt"))  # after iteration 1
+    resumed = capped_runner()
+    assert sampled_std(resumed) > 0.7
+    resumed.load(str(tmp_path / "model_1.pt"))
+    resumed.learn(1)  # iteration 2, capped
+    _, collected_std = resumed.alg.storage.distribution_params
+    assert float(collected_std.max()) == pytest.approx(0.3)
 
 
 def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(tmp_path):

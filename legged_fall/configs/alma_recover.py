@@ -129,8 +129,10 @@ class AlmaRecoverCfg(BaseConfig):
             body_collision = -0.2
             momentum_change = -5e-3
             body_yank = -5e-2
-            action_rate = -3e-3
-            joint_velocity = -5e-4
+            # smoothness: a standing robot must hold every joint below 0.01 rad/s; a tenth of these until the
+            # curriculum's light_penalties end (the lineage's step 4, in_training/smooth/: 10x at iteration 4000)
+            action_rate = -3e-2
+            joint_velocity = -5e-3
             torques = -4e-7
             joint_acceleration = -1e-8
 
@@ -165,6 +167,15 @@ class AlmaRecoverCfg(BaseConfig):
             steps = 182_400  # iteration 3800
             assist_force = 0.5  # share of the robot's weight
             righting_torque = 300.0  # Nm
+
+        class light_penalties:
+            """The smoothness penalties at a tenth until the policy stands up, as the shipped lineage trained: raised
+            10x at 4000 (in_training/smooth/), in-training success went 0.508 -> 0.648 at 4200 where the run without
+            reached 0.586. Full penalties from iteration 0 are not measured."""
+
+            until = 192_000  # iteration 4000
+            weight = 0.1
+            terms = ["joint_velocity", "action_rate"]
 
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
@@ -241,6 +252,10 @@ class AlmaRecoverTrainCfg(BaseConfig):
         max_grad_norm = 1.0
         # left-right mirror augmentation (legged_fall/envs/symmetry.py): every minibatch also holds the mirror of
         # each sample; works for 18 and 12 (arm tucked) actions
+        # The action std's cap from an iteration on (rsl_rl_ext.ppo.FallPPO): the lineage's step 5
+        # (in_training/stdcap/) capped it at 0.3 from 4300, where it had risen to 0.71 and its noise kept standing
+        # robots from settling.
+        action_std_cap = {"max": 0.3, "from_iteration": 4300}
         symmetry_cfg = {
             "use_data_augmentation": True,
             "use_mirror_loss": False,

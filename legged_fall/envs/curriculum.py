@@ -1,4 +1,4 @@
-"""Training aids that fade linearly to the paper's task over a number of policy steps."""
+"""Training aids that fade linearly to the paper's task over a number of policy steps, and penalties held light."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ class FadingCurriculum:
 
     A fade switches its aids on at its start at their config values and takes them linearly to 0 at its end:
     the curriculum section itself from fade_start to steps, then each of FADE_SECTIONS from start to steps.
+    The light_penalties section holds the named reward terms at a share of their task scale until its step.
     steps = 0 turns every aid off (the paper's task).
     """
 
@@ -33,6 +34,13 @@ class FadingCurriculum:
             if end > start and start <= self.steps and hasattr(fade, name):
                 total += float(getattr(fade, name)) * max(0.0, (end - self.steps) / (end - start))
         return total
+
+    def term_weight(self, name: str) -> float:
+        """Multiplier of the reward term's task scale: light_penalties.weight for its terms until its step, else 1."""
+        light = getattr(self.cfg, "light_penalties", None)
+        if self.cfg.steps <= 0 or light is None or name not in light.terms or self.steps >= light.until:
+            return 1.0
+        return float(light.weight)
 
     def step(self) -> None:
         self.steps += 1

@@ -48,7 +48,8 @@ class RecoveryRewards:
         """(N,) reward of the step just taken; zero while the actuators are disabled.
 
         Task terms count fully in the task window and with the curriculum's dense weight before it; the
-        upright-gated terms are multiplied by the base's uprightness, max(0, -g_b . e_z).
+        upright-gated terms are multiplied by the base's uprightness, max(0, -g_b . e_z); the curriculum's
+        light penalties weigh their terms.
         """
         enabled = self.env.actuators_enabled_last_step.float()
         dense = self.env.curriculum.value("dense_task_weight")
@@ -56,7 +57,7 @@ class RecoveryRewards:
         upright = torch.clamp(-self.env.projected_gravity[:, 2], min=0.0) if self.gated_terms else None
         total = torch.zeros(self.env.num_envs, device=self.env.device)
         for name, term in self.terms.items():
-            value = term() * self.scales[name] * enabled
+            value = term() * (self.scales[name] * self.env.curriculum.term_weight(name)) * enabled
             if name in self.window_terms:
                 value = value * window
             if name in self.gated_terms:
