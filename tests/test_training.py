@@ -152,12 +152,15 @@ def test_learning_curve_of_a_run_with_evaluations(tmp_path):
     assert rows[0] == "iteration,env_steps,hours,success_rate,final_base_height,return"
     assert [r.split(",")[:2] for r in rows[1:]] == [["0", str(16 * 20)], ["1", str(2 * 16 * 20)]]
     assert (out / "learning_curve.png").stat().st_size > 10_000
-    # a resumed run chains on: its iteration follows, its hours add to the first run's
-    resumed = train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "1", "--resume",
-                          "--checkpoint", f"{run}/model_1.pt", *[a for o in overrides for a in ("--override", o)]])
+    # a resumed run chains on: its iteration follows, its hours add to the first run's, its env steps too, at its
+    # own batch size (here twice the envs)
+    resumed = train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "2", "--resume",
+                          "--checkpoint", f"{run}/model_1.pt", *[a for o in overrides for a in ("--override", o)],
+                          "--num_envs", "32"])
     chained = learning_curve.read_curve([Path(run), Path(resumed)])
-    assert [r["iteration"] for r in chained] == [0, 1, 2]
-    assert chained[2]["env_steps"] == 3 * 16 * 20 and chained[2]["hours"] > chained[1]["hours"] > 0.0
+    assert [r["iteration"] for r in chained] == [0, 1, 2, 3]
+    assert [r["env_steps"] for r in chained[2:]] == [2 * 16 * 20 + 32 * 20, 2 * 16 * 20 + 2 * 32 * 20]
+    assert chained[2]["hours"] > chained[1]["hours"] > 0.0
     # a fork from the first checkpoint: its own iteration 1 replaces the first run's, and the first run's 2 is gone
     fork = train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "1", "--resume",
                        "--checkpoint", f"{run}/model_0.pt", *[a for o in overrides for a in ("--override", o)]])

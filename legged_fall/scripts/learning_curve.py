@@ -28,6 +28,13 @@ FIGURES = ("success_rate", "final_base_height", "return")
 def read_curve(runs: list[Path]) -> list[dict[str, float]]:
     """One row per evaluated iteration: iteration, env steps, training hours so far, Eval/* figures."""
     rows: dict[int, dict[str, float]] = {}
+    # (first iteration, env steps before it, env steps per iteration) of each process: a resume may change num_envs
+    segments: list[tuple[int, int, int]] = []
+
+    def env_steps_after(it: int) -> int:
+        first, before, per_iteration = max((s for s in segments if s[0] <= it), key=lambda s: s[0])
+        return before + (it - first + 1) * per_iteration
+
     for run in runs:
         env_cfg = yaml.safe_load((run / "env.yaml").read_text())
         train_cfg = yaml.safe_load((run / "train.yaml").read_text())
@@ -48,10 +55,13 @@ def read_curve(runs: list[Path]) -> list[dict[str, float]]:
             # (before commit 303628b a resume ran the checkpoint's iteration again: first is then that iteration)
             hours_before = max((row["hours"] for it, row in rows.items() if it <= first), default=0.0)
             rows = {it: row for it, row in rows.items() if it < first}
+            segments = [seg for seg in segments if seg[0] < first]
+            before = env_steps_after(first - 1) if segments else first * steps_per_iteration
+            segments.append((first, before, steps_per_iteration))
             start = min(e.wall_time for e in scalars)
             series = {name: {e.step: e for e in events.Scalars(f"Eval/{name}")} for name in FIGURES}
             for it, event in sorted(series["success_rate"].items()):
-                row = {"iteration": it, "env_steps": (it + 1) * steps_per_iteration,
+                row = {"iteration": it, "env_steps": env_steps_after(it),
                        "hours": hours_before + (event.wall_time - start) / 3600.0}
                 row.update({name: series[name][it].value for name in FIGURES if it in series[name]})
                 rows[it] = row
