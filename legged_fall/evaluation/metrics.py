@@ -168,9 +168,33 @@ def damage_figures(b: EpisodeBatch, mask: np.ndarray) -> dict:
     }
 
 
-def summarize(b: EpisodeBatch, leg_columns: slice) -> dict:
+DISABLED_BIN_S = 0.3  # width of the bins of success_by_disabled_period
+
+
+def success_by_disabled_period(active: np.ndarray, success: np.ndarray, policy_dt: float,
+                               bin_s: float = DISABLED_BIN_S) -> list[dict]:
+    """Success per bin of the time the actuators stayed off at the start ((from_s, to_s] in bin_s steps): a fall
+    whose drives come back late leaves less of the horizon to stand up in. Episodes whose drives never came back
+    are left out."""
+    came_back = active.any(axis=1)
+    off_s = active.argmax(axis=1)[came_back] * policy_dt
+    ok = success[came_back]
+    # bins (from_s, to_s], so that the range's top (1.5 s) closes the last bin; the first holds 0 too;
+    # the tolerance because 0.6 s / 0.3 s is 1.999... in floating point
+    index = np.maximum(np.ceil(off_s / bin_s - 1e-9).astype(int) - 1, 0)
+    out = []
+    for i in range(int(index.max()) + 1 if len(index) else 0):
+        mask = index == i
+        n, k = int(mask.sum()), int(ok[mask].sum())
+        out.append({"from_s": round(i * bin_s, 3), "to_s": round((i + 1) * bin_s, 3), "episodes": n,
+                    "successes": k, "success_rate": k / n if n else None})
+    return out
+
+
+def summarize(b: EpisodeBatch, leg_columns: slice, policy_dt: float) -> dict:
     """The paper's figures of one controller: outcome, damage over the whole episode and over its controlled
-    part, and success per landing class; leg_columns (robot.columns("legs")) pick the leg drives' torques."""
+    part, success per landing class and per disabled period; leg_columns (robot.columns("legs")) pick the leg
+    drives' torques, policy_dt is the step of the time series."""
     masks = {"whole_episode": np.ones_like(b.active, dtype=bool), "controlled_part": b.active.astype(bool)}
     return {
         "episodes": int(len(b.success)),
@@ -181,4 +205,5 @@ def summarize(b: EpisodeBatch, leg_columns: slice) -> dict:
         "final_base_height_mean_m": float(b.base_height[:, -1].mean()),
         **{part: damage_figures(b, masks[part]) for part, _ in PARTS},
         "landing": landing.success_by_landing(b.landing, b.success, b.final_gravity_z),
+        "disabled_period": success_by_disabled_period(b.active.astype(bool), b.success, policy_dt),
     }

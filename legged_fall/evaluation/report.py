@@ -79,6 +79,13 @@ def write_report(summaries: dict[str, dict], meta: dict, out: Path) -> tuple[Pat
     for c in classes:
         lines.append(f"| {c} | " + " | ".join(_landing_cell(summaries[n]["landing"].get(c), "upright")
                                              for n in names) + " |")
+    lines += ["", "Success by how long the actuators stayed off at the start (bins (a, b] s); a late return leaves "
+              "less of the horizon to stand up in. Cells: successes/episodes (rate).", "",
+              "| actuators off | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    periods = [summaries[n]["disabled_period"] for n in names]
+    for i, first in enumerate(periods[0]):
+        cells = [_landing_cell(p[i]) if i < len(p) else "-" for p in periods]
+        lines.append(f"| {first['from_s']:.1f}-{first['to_s']:.1f} | " + " | ".join(cells) + " |")
     md_path = out / "summary.md"
     md_path.write_text("\n".join(lines) + "\n")
     return json_path, md_path
