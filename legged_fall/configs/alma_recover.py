@@ -169,8 +169,8 @@ class AlmaRecoverCfg(BaseConfig):
             righting_torque = 300.0  # Nm
 
         class light_penalties:
-            """The smoothness penalties at a tenth until the policy stands up, as the shipped lineage trained: raised
-            10x at 4000 (in_training/smooth/), in-training success went 0.508 -> 0.648 at 4200 where the run without
+            """The smoothness penalties at a tenth until iteration 4000, by which the shipped lineage stood up: raised
+            10x there (in_training/smooth/), in-training success went 0.508 -> 0.648 at 4200 where the run without
             reached 0.586. Full penalties from iteration 0 are not measured."""
 
             until = 192_000  # iteration 4000
@@ -250,12 +250,11 @@ class AlmaRecoverTrainCfg(BaseConfig):
         lam = 0.98
         desired_kl = 0.01
         max_grad_norm = 1.0
+        # The action std's cap from an iteration on (rsl_rl_ext.ppo.FallPPO): the lineage's step 5
+        # (in_training/stdcap/, its README has the A/B) capped it at 0.3 from 4300, where it had risen to 0.71.
+        action_std_cap = {"max": 0.3, "from_iteration": 4300}
         # left-right mirror augmentation (legged_fall/envs/symmetry.py): every minibatch also holds the mirror of
         # each sample; works for 18 and 12 (arm tucked) actions
-        # The action std's cap from an iteration on (rsl_rl_ext.ppo.FallPPO): the lineage's step 5
-        # (in_training/stdcap/) capped it at 0.3 from 4300, where it had risen to 0.71 and its noise kept standing
-        # robots from settling.
-        action_std_cap = {"max": 0.3, "from_iteration": 4300}
         symmetry_cfg = {
             "use_data_augmentation": True,
             "use_mirror_loss": False,
