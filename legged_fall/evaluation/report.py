@@ -43,7 +43,8 @@ def _table(names: list[str], rows: list[tuple[str, str, str]], get) -> list[str]
     return lines
 
 
-def _landing_cell(entry: dict | None, key: str = "successes") -> str:
+def _count_cell(entry: dict | None, key: str = "successes") -> str:
+    """successes (or key) / episodes (rate) of a landing class or disabled-period bin; - where it has none."""
     if not entry or not entry["episodes"]:
         return "-"
     rate = entry["success_rate" if key == "successes" else f"{key}_rate"]
@@ -71,20 +72,20 @@ def write_report(summaries: dict[str, dict], meta: dict, out: Path) -> tuple[Pat
     classes = list(dict.fromkeys(c for n in names for c in summaries[n]["landing"]))
     for c in classes:
         share = next((summaries[n]["landing"][c]["share"] for n in names if c in summaries[n]["landing"]), 0.0)
-        lines.append(f"| {c} | {share:.3f} | " + " | ".join(_landing_cell(summaries[n]["landing"].get(c))
+        lines.append(f"| {c} | {share:.3f} | " + " | ".join(_count_cell(summaries[n]["landing"].get(c))
                                                            for n in names) + " |")
     lines += ["", "Upright at the horizon (the base z-axis within 60 deg of up: righted, standing or not), per "
               "landing class. Cells: upright/episodes (rate).", "",
               "| landing | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for c in classes:
-        lines.append(f"| {c} | " + " | ".join(_landing_cell(summaries[n]["landing"].get(c), "upright")
+        lines.append(f"| {c} | " + " | ".join(_count_cell(summaries[n]["landing"].get(c), "upright")
                                              for n in names) + " |")
     lines += ["", "Success by how long the actuators stayed off at the start (bins (a, b] s); a late return leaves "
               "less of the horizon to stand up in. Cells: successes/episodes (rate).", "",
               "| actuators off | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     periods = [summaries[n]["disabled_period"] for n in names]
     for i, first in enumerate(periods[0]):
-        cells = [_landing_cell(p[i]) if i < len(p) else "-" for p in periods]
+        cells = [_count_cell(p[i]) if i < len(p) else "-" for p in periods]
         lines.append(f"| {first['from_s']:.1f}-{first['to_s']:.1f} | " + " | ".join(cells) + " |")
     md_path = out / "summary.md"
     md_path.write_text("\n".join(lines) + "\n")
