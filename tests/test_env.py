@@ -382,30 +382,3 @@ def test_the_same_seed_gives_the_same_numbers_in_two_processes():
     first = run(5, 0)
     assert first == run(5, 3)  # falls, randomisation, actuator draws and observation noise
     assert first != run(6, 0)
-
-
-def test_failed_fall_replay_restarts_fresh_failures_at_their_handover_and_keeps_replays_out_of_the_pool():
-    env = make_env(num_envs=4, curriculum__steps=1000, curriculum__standing_fraction=0.0,
-                   curriculum__righting_torque=0.0, curriculum__failed_fall_replay__share=1.0,
-                   env__episode_length_s=0.2, init_state__actuators_disabled_s=[0.05, 0.05],  # 20 steps, 5 off
-                   init_state__base_height_range=[0.35, 0.4])  # low drops: no base reaches 0.5 m
-    zeros = torch.zeros(4, env.num_actions)
-    for _ in range(5):
-        env.step(zeros)
-    assert env.has_handover.all()
-    handover = env.handover_qpos.clone()
-    assert torch.allclose(handover, torch.from_numpy(env.sim.state_arrays()[0]))
-    for _ in range(15):  # zero actions lie on the ground: every fall fails and enters the pool
-        env.step(zeros)
-    assert env.replay.size == 4 and (env.replay.disabled_steps[:4] == 5).all()
-    assert env.replayed.all() and (env.episode_length_buf == 5).all() and env.actuators_enabled.all()
-    qpos = torch.from_numpy(env.sim.state_arrays()[0])
-    assert (torch.cdist(qpos, handover).min(dim=1).values < 1e-9).all()  # each restarts one of the failures
-    for _ in range(15):  # the replays fail again and stay out of the pool
-        env.step(zeros)
-    assert env.replay.size == 4
-    fresh = make_env(num_envs=4, curriculum__steps=1000, curriculum__failed_fall_replay__share=1.0)
-    fresh.load_training_state(env.training_state())
-    assert fresh.replay.size == 4 and torch.equal(fresh.replay.qpos[:4], env.replay.qpos[:4])
-    env.cfg.curriculum.steps = 0  # the paper's task replays nothing
-    assert env.curriculum.replay_share() == 0.0

@@ -177,18 +177,6 @@ class AlmaRecoverCfg(BaseConfig):
             weight = 0.1
             terms = ["joint_velocity", "action_rate"]
 
-        class failed_fall_replay:
-            """From `start` on, a share of the resets restart a fall that failed, in the state and at the time its
-            drives came back (legged_fall/envs/replay.py): the policy meets its hard falls more often than the
-            task draws them. Fresh falls only enter the pool of the last `capacity`. A fall has failed when the
-            env fails `criterion` at the horizon: the task's pose, without the stillness that the sampled
-            actions of training never reach."""
-
-            start = 0
-            share = 0.0
-            capacity = 4096
-            criterion = "legged_fall.envs.success:stands"
-
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
         friction_range = [0.5, 1.25]  # ground friction of every robot geom, per episode

@@ -10,8 +10,7 @@ class FadingCurriculum:
 
     A fade switches its aids on at its start at their config values and takes them linearly to 0 at its end:
     the curriculum section itself from fade_start to steps, then each of FADE_SECTIONS from start to steps.
-    The light_penalties section holds the named reward terms at a share of their task scale until its step;
-    failed_fall_replay replays failed falls in a share of the resets from its start on (legged_fall/envs/replay.py).
+    The light_penalties section holds the named reward terms at a share of their task scale until its step.
     steps = 0 turns every aid off (the paper's task).
     """
 
@@ -42,13 +41,6 @@ class FadingCurriculum:
         if self.cfg.steps <= 0 or light is None or name not in light.terms or self.steps >= light.until:
             return 1.0
         return float(light.weight)
-
-    def replay_share(self) -> float:
-        """Share of resets that replay a failed fall: failed_fall_replay.share from its start step on, else 0."""
-        replay = getattr(self.cfg, "failed_fall_replay", None)
-        if self.cfg.steps <= 0 or replay is None or self.steps < replay.start:
-            return 0.0
-        return float(replay.share)
 
     def step(self) -> None:
         self.steps += 1

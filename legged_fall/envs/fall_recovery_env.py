@@ -13,7 +13,6 @@ from legged_fall.envs.curriculum import FadingCurriculum
 from legged_fall.envs.damage import DamageMeter
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
-from legged_fall.envs.replay import FailedFallReplay
 from legged_fall.sim.batched import BatchedSim
 from legged_fall.utils.math import projected_gravity, quat_rotate
 from resources.robots import get_robot
@@ -101,15 +100,6 @@ class FallRecoveryEnv(VecEnv):
         self.robot_weight = self._robot_weight()
         self._assisting = False  # whether a pull is applied (set_base_force's value persists across steps)
         self.unstable_resets = 0
-        replay = getattr(self.cfg.curriculum, "failed_fall_replay", None)
-        nq, nv = self.sim.model.nq, self.sim.model.nv
-        self.replay = FailedFallReplay(replay.capacity if replay is not None else 1, nq, nv, dev)
-        self.replay_failure_criterion = resolve_callable(replay.criterion) if replay is not None else None
-        # each episode's state at the step its drives came back, whether it has one, whether it is a replay
-        self.handover_qpos = torch.zeros(n, nq, dtype=torch.float64, device=dev)
-        self.handover_qvel = torch.zeros(n, nv, dtype=torch.float64, device=dev)
-        self.has_handover = torch.zeros(n, dtype=torch.bool, device=dev)
-        self.replayed = torch.zeros(n, dtype=torch.bool, device=dev)
         self._refresh_state()
 
     # -- state derived from the simulator ----------------------------------------------------------
@@ -192,9 +182,6 @@ class FallRecoveryEnv(VecEnv):
         self.damage.end_step()
         self.episode_length_buf += 1
         self.curriculum.step()
-        replaying = self.curriculum.replay_share() > 0
-        if replaying:
-            self._record_handovers()
 
         reward = self.rewards.compute()
         self.last_actions = self.actions.clone()
@@ -206,15 +193,10 @@ class FallRecoveryEnv(VecEnv):
         done_ids = done.nonzero(as_tuple=False).flatten()
         if len(done_ids) > 0:
             extras["log"] = self._episode_log(done_ids, horizon, unstable)
-            success = self.success()
-            if replaying:
-                failed = horizon & ~self.replay_failure_criterion(self) & self.has_handover & ~self.replayed
-                ids = failed.nonzero(as_tuple=False).flatten()
-                self.replay.push(self.handover_qpos[ids], self.handover_qvel[ids], self.disabled_steps[ids])
             extras["episode_end"] = {
                 "env_ids": done_ids,
                 "horizon": horizon[done_ids],
-                "success": success[done_ids],
+                "success": self.success()[done_ids],
                 "final_base_height": self.base_height[done_ids].clone(),
                 "final_gravity_z": self.projected_gravity[done_ids, 2].clone(),
             }
@@ -222,23 +204,12 @@ class FallRecoveryEnv(VecEnv):
         self.obs = compute_observations(self)
         return self.obs, reward, done.float(), extras
 
-    def _record_handovers(self) -> None:
-        """Keep the state of the envs whose drives come back in the coming step (the state a replay restarts)."""
-        ids = (self.episode_length_buf == self.disabled_steps).nonzero(as_tuple=False).flatten()
-        if len(ids) == 0:
-            return
-        qpos, qvel = self.sim.state_arrays()
-        rows = ids.cpu().numpy()
-        self.handover_qpos[ids] = torch.from_numpy(qpos[rows]).to(self.device)
-        self.handover_qvel[ids] = torch.from_numpy(qvel[rows]).to(self.device)
-        self.has_handover[ids] = True
-
     def success(self) -> torch.Tensor:
         """(N,) whether each env meets the task's success criterion (success.criterion) now."""
         return self.success_criterion(self)
 
     def _episode_log(self, done_ids: torch.Tensor, horizon: torch.Tensor, unstable: torch.Tensor) -> dict:
-        """Per-term reward sums of the finished episodes, success rate and final height at the horizon, pool size."""
+        """Per-term reward sums of the finished episodes, success rate and final height at the horizon."""
         log = {f"Episode_Reward/{k}": v.mean() for k, v in self.rewards.reset(done_ids).items()}
         ended = horizon[done_ids] & ~unstable[done_ids]
         if ended.any():
@@ -248,8 +219,6 @@ class FallRecoveryEnv(VecEnv):
         n_unstable = int(unstable.sum())
         self.unstable_resets += n_unstable
         log["Episode/unstable_resets_total"] = torch.tensor(float(self.unstable_resets))
-        if self.curriculum.replay_share() > 0:
-            log["Episode/failed_fall_pool"] = torch.tensor(float(self.replay.size))
         return log
 
     def reset(self) -> TensorDict:
@@ -266,29 +235,12 @@ class FallRecoveryEnv(VecEnv):
         self.sim.lift_above_ground(env_ids)
         self.disabled_steps[env_ids] = falls.disabled_steps
         self.episode_length_buf[env_ids] = 0
-        self.has_handover[env_ids] = False
-        self.replayed[env_ids] = False
-        self._replay_failed_falls(env_ids)
         self.actions[env_ids] = 0.0
         self.last_actions[env_ids] = 0.0
         self.torques[env_ids] = 0.0
         self.actuators.reset(env_ids)
         self._refresh_state()
         self.damage.reset(env_ids)
-
-    def _replay_failed_falls(self, env_ids: torch.Tensor) -> None:
-        """Restart a share of env_ids from failed falls of the pool, at the step of their clock the drives came back."""
-        share = self.curriculum.replay_share()
-        if share <= 0 or self.replay.size == 0:
-            return
-        ids = env_ids[torch.rand(len(env_ids), generator=self.generator, device=self.device) < share]
-        if len(ids) == 0:
-            return
-        qpos, qvel, disabled_steps = self.replay.sample(len(ids), self.generator)
-        self.sim.reset(ids, qpos=qpos, qvel=qvel)
-        self.disabled_steps[ids] = disabled_steps
-        self.episode_length_buf[ids] = disabled_steps
-        self.replayed[ids] = True
 
     def _sample_falls(self, env_ids: torch.Tensor, tries: int = 5):
         """Draw falls into env_ids; redraw those whose random joint angles put one link inside another.
@@ -317,21 +269,17 @@ class FallRecoveryEnv(VecEnv):
         return falls
 
     def training_state(self) -> dict:
-        """What a resumed training needs of the env beyond its config: the curricula's progress, the failed-fall pool,
-        its random streams.
+        """What a resumed training needs of the env beyond its config: the curricula's progress, its random streams.
 
         The episodes in flight are not part of it: a resumed run starts fresh falls in every env.
         """
         return {"curriculum": self.curriculum.state_dict(), "generator": self.generator.get_state(),
-                "randomization_generator": self.randomization.generator.get_state(),
-                "failed_fall_replay": self.replay.state_dict()}
+                "randomization_generator": self.randomization.generator.get_state()}
 
     def load_training_state(self, state: dict) -> None:
         self.curriculum.load_state_dict(state["curriculum"])
         self.generator.set_state(state["generator"])
         self.randomization.generator.set_state(state["randomization_generator"])
-        if "failed_fall_replay" in state:  # checkpoints from before the replay have none
-            self.replay.load_state_dict(state["failed_fall_replay"])
 
     def reseed(self, seed: int) -> None:
         """Make the next reset draw the falls, drive parameters and model randomisation of `seed`."""

@@ -11,24 +11,16 @@ if TYPE_CHECKING:
     from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
 
 
-def stands(env: FallRecoveryEnv) -> torch.Tensor:
-    """(N,) the criterion's pose without its stillness: base above success.min_base_height (below max_base_height
-    and within max_base_tilt of upright, where set). A policy that samples its actions can meet it; holds_still
-    needs the mean action."""
+def holds_still(env: FallRecoveryEnv) -> torch.Tensor:
+    """(N,) the paper's criterion: base above success.min_base_height and every joint slower than max_joint_speed.
+
+    With success.max_base_height set, the base must also be below it (a crouch); with max_base_tilt, within that
+    angle of upright (the resting tasks).
+    """
     c = env.cfg.success
-    ok = env.base_height > c.min_base_height
+    ok = (env.base_height > c.min_base_height) & (env.joint_vel.abs().max(dim=-1).values < c.max_joint_speed)
     if c.max_base_height is not None:
         ok &= env.base_height < c.max_base_height
     if c.max_base_tilt is not None:
         ok &= -env.projected_gravity[:, 2] > math.cos(c.max_base_tilt)
     return ok
-
-
-def holds_still(env: FallRecoveryEnv) -> torch.Tensor:
-    """(N,) the paper's criterion: stands (base above success.min_base_height) and every joint slower than
-    max_joint_speed.
-
-    With success.max_base_height set, the base must also be below it (a crouch); with max_base_tilt, within that
-    angle of upright (the resting tasks).
-    """
-    return stands(env) & (env.joint_vel.abs().max(dim=-1).values < env.cfg.success.max_joint_speed)
