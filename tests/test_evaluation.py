@@ -177,7 +177,9 @@ def test_controlled_part_figures_of_a_hand_built_batch():
                acc=[[0.0, 100.0, 20.0, 1.0], [50.0, 5.0, 1.0, 2.0]],
                force=[[100.0, 900.0, 300.0, 200.0], [800.0, 400.0, 100.0, 100.0]],
                landing_gz=[0.9, -0.9], success=[False, True], final_gz=[-0.6, 0.2])
-    s = summarize(b, LEGS, policy_dt=0.2)
+    s = summarize(b, LEGS, policy_dt=0.2, min_base_height=0.4)
+    assert s["failed_standing_rate"] == 0.5  # the failed episode ends with its base at 0.5 m
+    assert summarize(b, LEGS, policy_dt=0.2, min_base_height=0.6)["failed_standing_rate"] == 0.0
     whole, part = s["whole_episode"], s["controlled_part"]
     assert (whole["steps"], part["steps"]) == (8, 5)
     assert whole["base_impulse_sum_mean_Ns"] == pytest.approx((12.01 + 10.0) / 2)
@@ -206,7 +208,8 @@ def test_controlled_part_figures_of_a_hand_built_batch():
         {"from_s": 0.3, "to_s": 0.6, "episodes": 1, "successes": 0, "success_rate": 0.0}]
     # an episode whose actuators never came back: no controlled step, landing "none", no disabled period
     s = summarize(_batch(active=[[0, 0]], impulse=[[5.0, 1.0]], acc=[[1.0, 1.0]], force=[[1.0, 1.0]],
-                         landing_gz=[np.nan], success=[False]), LEGS, policy_dt=0.01)
+                         landing_gz=[np.nan], success=[False]), LEGS, policy_dt=0.01,
+                  min_base_height=0.5)
     assert s["controlled_part"]["steps"] == 0 and s["controlled_part"]["base_impulse_sum_mean_Ns"] == 0.0
     assert s["controlled_part"]["peak_joint_force_mean_N"] is None
     assert s["landing"]["none"]["episodes"] == 1 and s["disabled_period"] == []
@@ -243,7 +246,7 @@ def test_controlled_part_leaves_out_the_impact_with_the_drives_off():
     # pitched nose-down from 0.6 m, drives off for 0.6 s: the base's front face hits the ground and the robot
     # rocks to rest with the drives off, then lies nearly still under damp for the last 0.2 s
     b = _fall(0.0, [0.6, 0.6], height=0.6, seconds=0.8, controller=DampController(5.0, 5.0), pitch=1.4)
-    s = summarize(b, LEGS, policy_dt=0.01)
+    s = summarize(b, LEGS, policy_dt=0.01, min_base_height=0.5)
     assert [p["episodes"] for p in s["disabled_period"]] == [0, 2]  # 0.6 s off: the (0.3, 0.6] s bin
     whole, part = s["whole_episode"], s["controlled_part"]
     assert (whole["steps"], part["steps"]) == (2 * 80, 2 * 20)

@@ -76,7 +76,8 @@ def evaluate(args: argparse.Namespace) -> Path:
             env, controller = build(name)
             bar.set_postfix_str(name)
             results[name] = evaluate_controller(env, controller, args.episodes, args.seed, bar)
-            summaries[name] = summarize(results[name], env.robot.columns("legs"), env.dt)
+            summaries[name] = summarize(results[name], env.robot.columns("legs"), env.dt,
+                                        env.cfg.success.min_base_height)
             dt, joint_names = env.dt, env.robot.joint_names
     elapsed = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)

@@ -191,14 +191,18 @@ def success_by_disabled_period(active: np.ndarray, success: np.ndarray, policy_d
     return out
 
 
-def summarize(b: EpisodeBatch, leg_columns: slice, policy_dt: float) -> dict:
+def summarize(b: EpisodeBatch, leg_columns: slice, policy_dt: float, min_base_height: float) -> dict:
     """The paper's figures of one controller: outcome, damage over the whole episode and over its controlled
     part, success per landing class and per disabled period; leg_columns (robot.columns("legs")) pick the leg
-    drives' torques, policy_dt is the step of the time series."""
+    drives' torques, policy_dt is the step of the time series.
+
+    failed_standing_rate is the share of episodes that failed with the base above min_base_height (the success
+    criterion's) at the horizon: for the recovery task, robots that stood up but still moved."""
     masks = {"whole_episode": np.ones_like(b.active, dtype=bool), "controlled_part": b.active.astype(bool)}
     return {
         "episodes": int(len(b.success)),
         "success_rate": float(b.success.mean()),
+        "failed_standing_rate": float((~b.success & (b.base_height[:, -1] > min_base_height)).mean()),
         "episode_return_mean": float(b.episode_return.mean()),
         "mean_abs_torque_Nm": b.mean_abs_torque.mean(axis=0).round(3).tolist(),
         "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, leg_columns].mean()),

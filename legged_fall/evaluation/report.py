@@ -10,6 +10,7 @@ from legged_fall.evaluation.metrics import PARTS
 
 OUTCOME_ROWS = [
     ("success_rate", "recovery success rate", "{:.3f}"),
+    ("failed_standing_rate", "failed with the base above the success height (stood, still moving)", "{:.3f}"),
     ("episode_return_mean", "episode return, mean", "{:.1f}"),
     ("mean_abs_leg_torque_Nm", "mean |torque| over the leg drives (Nm)", "{:.2f}"),
     ("final_base_height_mean_m", "final base height, mean (m)", "{:.3f}"),
