@@ -209,5 +209,5 @@ def summarize(b: EpisodeBatch, leg_columns: slice, policy_dt: float, min_base_he
         "final_base_height_mean_m": float(b.base_height[:, -1].mean()),
         **{part: damage_figures(b, masks[part]) for part, _ in PARTS},
         "landing": landing.success_by_landing(b.landing, b.success, b.final_gravity_z),
-        "disabled_period": success_by_disabled_period(b.active.astype(bool), b.success, policy_dt),
+        "disabled_period": success_by_disabled_period(masks["controlled_part"], b.success, policy_dt),
     }
