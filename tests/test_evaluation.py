@@ -146,6 +146,7 @@ def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
     md = (out / "summary.md").read_text()
     assert "| recovery success rate |" in md
     assert "## Damage over the whole episode" in md and "## Damage over the controlled part" in md
+    assert "## Damage over the fall (the first 1 s after the actuators come back" in md
     assert "## Success per landing class" in md and "| side |" in md
     for name in ("freeze", "damp"):
         s = summary["controllers"][name]
@@ -195,6 +196,11 @@ def test_controlled_part_figures_of_a_hand_built_batch():
     assert part["peak_joint_force_mean_N"] == pytest.approx(350.0)  # (300 + 400) / 2
     for key in ("base_impulse_sum_mean_Ns", "peak_base_impulse_mean_Ns", "base_acc_p95_ms2", "peak_joint_force_mean_N"):
         assert part[key] < whole[key]
+    assert s["fall_part"] == part  # 1 s after the drives come back covers the 2-3 controlled steps of 0.2 s
+    # at 1 s a step the fall part is each episode's first controlled step: impulse 2 and 1 N s, force 300 and 400 N
+    fall = summarize(b, LEGS, policy_dt=1.0, min_base_height=0.4)["fall_part"]
+    assert fall["steps"] == 2 and fall["base_impulse_sum_mean_Ns"] == pytest.approx(1.5)
+    assert fall["peak_joint_force_mean_N"] == pytest.approx(350.0) and fall["peak_base_acc_max_ms2"] == 20.0
     # the back landing ends righted (gz -0.6), the belly landing ends on its side (gz 0.2)
     assert s["landing"] == {"belly": {"episodes": 1, "share": 0.5, "successes": 1, "success_rate": 1.0,
                                       "upright": 0, "upright_rate": 0.0},

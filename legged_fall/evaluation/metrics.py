@@ -11,9 +11,13 @@ from legged_fall.evaluation import landing
 
 IMPULSE_FLOOR = 0.05  # N s; base impulses below this are not expected to damage the base (paper)
 
+# The fall part: the drives catch the fall in it, the stand-up comes after (the shipped policy's successes rise above
+# 0.45 m for good 1.2-2.6 s, p10-p90, after the drives come back); the paper compares the damage "during the fall"
+FALL_PART_S = 1.0
 # the parts of an episode the damage figures are computed over: (name in summary.json, heading)
 PARTS = (("whole_episode", "whole episode"),
-         ("controlled_part", "controlled part (the steps after the actuators come back)"))
+         ("controlled_part", "controlled part (the steps after the actuators come back)"),
+         ("fall_part", f"fall (the first {FALL_PART_S:g} s after the actuators come back: the drives catch the fall)"))
 
 
 @dataclass
@@ -192,13 +196,16 @@ def success_by_disabled_period(active: np.ndarray, success: np.ndarray, policy_d
 
 
 def summarize(b: EpisodeBatch, leg_columns: slice, policy_dt: float, min_base_height: float) -> dict:
-    """The paper's figures of one controller: outcome, damage over the whole episode and over its controlled
-    part, success per landing class and per disabled period; leg_columns (robot.columns("legs")) pick the leg
-    drives' torques, policy_dt is the step of the time series.
+    """The paper's figures of one controller: outcome, damage over the whole episode, its controlled part and
+    the fall part of that, success per landing class and per disabled period; leg_columns (robot.columns("legs"))
+    pick the leg drives' torques, policy_dt is the step of the time series.
 
     failed_standing_rate is the share of episodes that failed with the base above min_base_height (the success
     criterion's) at the horizon: for the recovery task, robots that stood up but still moved."""
-    masks = {"whole_episode": np.ones_like(b.active, dtype=bool), "controlled_part": b.active.astype(bool)}
+    controlled = b.active.astype(bool)
+    steps_since_on = np.cumsum(controlled, axis=1)  # the drives stay on once back: 1 at their first step
+    masks = {"whole_episode": np.ones_like(controlled), "controlled_part": controlled,
+             "fall_part": controlled & (steps_since_on <= round(FALL_PART_S / policy_dt))}
     return {
         "episodes": int(len(b.success)),
         "success_rate": float(b.success.mean()),
