@@ -1,0 +1,125 @@
+"""Where the peak joint internal forces of a policy come from, next to freeze's and damp's on the same falls.
+
+(a) per controller, the peak joint internal force of each episode's controlled part over the leg joints and over
+    the arm joints (mean and p95); (b) for the policy, the joint that carries each episode's peak; (c) for the
+    policy's episodes with a shoulder joint above --shoulder_force, the contacts on the arm links at the first such
+    step: with the robot's own links (the folded arm pressed on itself, left out of the damage rewards) or the ground.
+
+    python -m benchmarks.joint_force_sources [--checkpoint resources/policies/alma_recover/model.pt]
+        [--episodes 256] [--seed 7] [--shoulder_force 4000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+from collections import Counter
+
+import mujoco
+import numpy as np
+import torch
+
+from legged_fall.evaluation.controllers import DampController, FreezeController, PolicyController
+from legged_fall.playback import load_policy
+from legged_fall.registry import make_env
+from resources.robots import alma
+
+TASK = "alma_recover"
+SHOULDER_JOINTS = ("SH_ROT", "SH_FLE")
+
+
+def episode_peaks(env, controller, seed: int, on_step=None) -> np.ndarray:
+    """(envs, joints) largest internal force of each joint over each episode's controlled part (N)."""
+    peak = torch.zeros(env.num_envs, env.num_joints)
+    with torch.inference_mode():
+        env.reseed(seed)
+        obs = env.reset()
+        controller.start(env)
+        for _ in range(env.max_episode_length - 1):  # the last step would reset the envs to the next falls
+            obs, *_ = env.step(controller.act(env, obs))
+            force = env.damage.peak_joint_force.cpu() * env.actuators_enabled_last_step.cpu().unsqueeze(-1)
+            peak = torch.maximum(peak, force)
+            if on_step is not None:
+                on_step(env)
+    return peak.numpy()
+
+
+class ArmContactSurvey:
+    """At the first step of each env with a shoulder joint above a force: are the arm's contacts self or ground?"""
+
+    def __init__(self, env, shoulder_force: float) -> None:
+        m = env.sim.model
+        self.model, self.threshold = m, shoulder_force
+        self.shoulder = [env.robot.joint_names.index(j) for j in SHOULDER_JOINTS]
+        self.arm_bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in alma.ARM_BODIES}
+        self.robot_bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in alma.ROBOT_BODIES}
+        self.seen: set[int] = set()
+        self.kinds: Counter = Counter()
+        self.pairs: Counter = Counter()
+
+    def __call__(self, env) -> None:
+        force = env.damage.peak_joint_force[:, self.shoulder].max(dim=-1).values
+        hit = (force > self.threshold) & env.actuators_enabled_last_step
+        for e in torch.nonzero(hit).flatten().tolist():
+            if e not in self.seen:
+                self.seen.add(e)
+                self._classify(env.sim.get_data(e))
+
+    def _classify(self, data: mujoco.MjData) -> None:
+        """Count the arm contact with the largest normal force as self-contact or ground contact."""
+        m, f6, best = self.model, np.zeros(6), (0.0, None)
+        for c in range(data.ncon):
+            b1, b2 = m.geom_bodyid[data.contact[c].geom1], m.geom_bodyid[data.contact[c].geom2]
+            if b1 in self.arm_bodies or b2 in self.arm_bodies:
+                mujoco.mj_contactForce(m, data, c, f6)
+                if abs(f6[0]) > best[0]:
+                    best = (abs(f6[0]), (int(b1), int(b2)))
+        if best[1] is None:
+            self.kinds["no arm contact"] += 1
+            return
+        b1, b2 = best[1]
+        self_contact = b1 in self.robot_bodies and b2 in self.robot_bodies
+        self.kinds["self" if self_contact else "ground"] += 1
+        names = sorted(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in (b1, b2))
+        self.pairs[" - ".join(names)] += 1
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--checkpoint", default="resources/policies/alma_recover/model.pt")
+    parser.add_argument("--episodes", type=int, default=256)
+    parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--shoulder_force", type=float, default=4000.0, help="N")
+    args = parser.parse_args(argv)
+
+    loaded = load_policy(TASK, args.checkpoint, num_envs=args.episodes)
+    env = loaded.env
+    legs = np.zeros(env.num_joints, bool)
+    legs[env.robot.columns("legs")] = True
+    survey = ArmContactSurvey(env, args.shoulder_force)
+    peaks = {"policy": episode_peaks(env, PolicyController(loaded.policy), args.seed, survey)}
+    b = env.cfg.baselines
+    for name, controller in (("freeze", FreezeController(b.freeze.leg_kp, b.freeze.leg_kd, b.freeze.arm_kp,
+                                                         b.freeze.arm_kd)),
+                             ("damp", DampController(b.damp.leg_kd, b.damp.arm_kd))):
+        cfg = copy.deepcopy(env.cfg)
+        cfg.actuators.legs.model = b.leg_actuator_model  # as evaluate.py runs the baselines
+        peaks[name] = episode_peaks(make_env(TASK, cfg), controller, args.seed)
+
+    print(f"{args.episodes} falls of seed {args.seed}, {args.checkpoint}; peak joint internal force per episode "
+          "over its controlled part (N)")
+    print("| controller | legs, mean | legs, p95 | arm, mean | arm, p95 | all joints, mean |")
+    print("|---|---|---|---|---|---|")
+    for name, p in peaks.items():
+        leg, arm = p[:, legs].max(axis=1), p[:, ~legs].max(axis=1)
+        print(f"| {name} | {leg.mean():.0f} | {np.percentile(leg, 95):.0f} | {arm.mean():.0f} | "
+              f"{np.percentile(arm, 95):.0f} | {p.max(axis=1).mean():.0f} |")
+    at = Counter(env.robot.joint_names[j] for j in peaks["policy"].argmax(axis=1))
+    print("\npolicy: joint of each episode's peak:", ", ".join(f"{j} {n}" for j, n in at.most_common()))
+    print(f"policy: {len(survey.seen)} episodes with a shoulder joint above {args.shoulder_force:.0f} N; the arm's "
+          f"largest contact at the first such step: {dict(survey.kinds)}")
+    print("  by body pair:", ", ".join(f"{p} {n}" for p, n in survey.pairs.most_common(6)))
+
+
+if __name__ == "__main__":
+    main()
