@@ -19,9 +19,9 @@ import mujoco
 import numpy as np
 import torch
 
-from legged_fall.evaluation.controllers import DampController, FreezeController, PolicyController
+from legged_fall.evaluation.cli import build_baseline
+from legged_fall.evaluation.controllers import PolicyController
 from legged_fall.playback import load_policy
-from legged_fall.registry import make_env
 from resources.robots import alma
 
 TASK = "alma_recover"
@@ -98,13 +98,8 @@ def main(argv: list[str] | None = None) -> None:
     legs[env.robot.columns("legs")] = True
     survey = ArmContactSurvey(env, args.shoulder_force)
     peaks = {"policy": episode_peaks(env, PolicyController(loaded.policy), args.seed, survey)}
-    b = env.cfg.baselines
-    for name, controller in (("freeze", FreezeController(b.freeze.leg_kp, b.freeze.leg_kd, b.freeze.arm_kp,
-                                                         b.freeze.arm_kd)),
-                             ("damp", DampController(b.damp.leg_kd, b.damp.arm_kd))):
-        cfg = copy.deepcopy(env.cfg)
-        cfg.actuators.legs.model = b.leg_actuator_model  # as evaluate.py runs the baselines
-        peaks[name] = episode_peaks(make_env(TASK, cfg), controller, args.seed)
+    for name in ("freeze", "damp"):
+        peaks[name] = episode_peaks(*build_baseline(TASK, name, copy.deepcopy(env.cfg)), args.seed)
 
     print(f"{args.episodes} falls of seed {args.seed}, {args.checkpoint}; peak joint internal force per episode "
           "over its controlled part (N)")

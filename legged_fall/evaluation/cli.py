@@ -57,15 +57,7 @@ def evaluate(args: argparse.Namespace) -> Path:
         if name == "policy":
             loaded = policy_from_checkpoint(args.task, data, cfg, ckpt, device=args.device)
             return loaded.env, PolicyController(loaded.policy)
-        b = cfg.baselines
-        if name in ("freeze", "damp"):
-            cfg.actuators.legs.model = b.leg_actuator_model
-        env = make_env(args.task, cfg, device=args.device)
-        if name == "freeze":
-            return env, FreezeController(b.freeze.leg_kp, b.freeze.leg_kd, b.freeze.arm_kp, b.freeze.arm_kd)
-        if name == "damp":
-            return env, DampController(b.damp.leg_kd, b.damp.arm_kd)
-        return env, ZeroActionController()
+        return build_baseline(args.task, name, cfg, args.device)
 
     results, summaries = {}, {}
     start = time.perf_counter()
@@ -92,6 +84,20 @@ def evaluate(args: argparse.Namespace) -> Path:
     print(md_path.read_text())
     print(f"{args.episodes} episodes x {len(names)} controllers in {elapsed:.0f} s; results in {out}")
     return out
+
+
+def build_baseline(task: str, name: str, env_cfg, device: str = "cpu") -> tuple[object, Controller]:
+    """The env and controller of a baseline ("freeze", "damp", "zero_action") on env_cfg, which it edits: freeze
+    and damp run the leg drives on the baselines' actuator model."""
+    b = env_cfg.baselines
+    if name in ("freeze", "damp"):
+        env_cfg.actuators.legs.model = b.leg_actuator_model
+    env = make_env(task, env_cfg, device=device)
+    if name == "freeze":
+        return env, FreezeController(b.freeze.leg_kp, b.freeze.leg_kd, b.freeze.arm_kp, b.freeze.arm_kd)
+    if name == "damp":
+        return env, DampController(b.damp.leg_kd, b.damp.arm_kd)
+    return env, ZeroActionController()
 
 
 def _default_out(args: argparse.Namespace, choice: CheckpointChoice | None) -> Path:
