@@ -139,8 +139,8 @@ class AlmaRecoverCfg(BaseConfig):
     class curriculum:
         """Training aids that fade out linearly (legged_fall/envs/curriculum.py); steps = 0: none.
 
-        The first fade takes the aids below from fade_start to 0 at `steps`; standup_fade is a second one. After
-        both the task is the paper's. The state (steps taken per env) is saved in checkpoints.
+        The first fade takes the aids below from fade_start to 0 at `steps`; standup_fade is a second one (off). After
+        them the task is the paper's. The state (steps taken per env) is saved in checkpoints.
         """
 
         steps = 144_000  # 3000 iterations of 48 steps
@@ -159,12 +159,14 @@ class AlmaRecoverCfg(BaseConfig):
         righting_torque = 600.0
 
         class standup_fade:
-            """From sitting to standing: after the first fade the policy turned itself over but ended sitting on
-            its rear (base 0.44 m, tilted 57 deg; 0 of 98 sitting robots stood up with zero actions, 0 with a pull
-            alone). A pull and a righting torque, switched on at `start`, fade to 0 at `steps`."""
+            """A second fade, off by default (steps = 0): a pull and a righting torque, switched on at `start`, fade
+            to 0 at `steps`. The shipped lineage, which ended its first fade sitting on its rear (base 0.44 m,
+            tilted 57 deg), stood up with it at 3200-3800 (start 153_600, steps 182_400). The fresh run of today's
+            defaults stood up at 2900-3000 without it, and switching it on at 3200 undid that (in-training success
+            0.086 against 0.773 at 3300; in_training/fresh/README.md)."""
 
-            start = 153_600  # iteration 3200
-            steps = 182_400  # iteration 3800
+            start = 0
+            steps = 0
             assist_force = 0.5  # share of the robot's weight
             righting_torque = 300.0  # Nm
 
