@@ -153,6 +153,7 @@ def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
         whole, controlled = s["whole_episode"], s["controlled_part"]
         assert whole["steps"] == 6 * 30 and 0 < controlled["steps"] < whole["steps"]
         assert controlled["base_impulse_sum_mean_Ns"] <= whole["base_impulse_sum_mean_Ns"]
+        assert 0 < whole["peak_leg_joint_force_mean_N"] <= whole["peak_joint_force_mean_N"]
         assert sum(c["episodes"] for c in s["landing"].values()) == 6
     landings = {n: {c: v["episodes"] for c, v in s["landing"].items()} for n, s in summary["controllers"].items()}
     assert landings["freeze"] == landings["damp"]  # the same falls: the same landings
@@ -161,10 +162,12 @@ def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
         evaluate.main(["--controllers", "policy,stiff", "--out", str(tmp_path / "x")])
 
 
-def _batch(active, impulse, acc, force, landing_gz, success, final_gz=None):
+def _batch(active, impulse, acc, force, landing_gz, success, final_gz=None, leg_force=None):
     impulse = np.array(impulse, float)
     final_gz = np.full(len(impulse), -1.0) if final_gz is None else np.array(final_gz, float)
+    leg_force = np.array(force if leg_force is None else leg_force, float)
     return EpisodeBatch(base_impulse=impulse, base_acc=np.array(acc, float), joint_force=np.array(force, float),
+                        leg_joint_force=leg_force,
                         base_height=np.full(impulse.shape, 0.5), active=np.array(active, bool),
                         mean_abs_torque=np.ones((len(impulse), 18)), episode_return=np.zeros(len(impulse)),
                         success=np.array(success, bool), landing_gravity_z=np.array(landing_gz, float),
@@ -177,6 +180,7 @@ def test_controlled_part_figures_of_a_hand_built_batch():
                impulse=[[0.0, 10.0, 2.0, 0.01], [6.0, 1.0, 0.0, 3.0]],
                acc=[[0.0, 100.0, 20.0, 1.0], [50.0, 5.0, 1.0, 2.0]],
                force=[[100.0, 900.0, 300.0, 200.0], [800.0, 400.0, 100.0, 100.0]],
+               leg_force=[[100.0, 900.0, 150.0, 200.0], [800.0, 400.0, 100.0, 50.0]],
                landing_gz=[0.9, -0.9], success=[False, True], final_gz=[-0.6, 0.2])
     s = summarize(b, LEGS, policy_dt=0.2, min_base_height=0.4)
     assert s["failed_standing_rate"] == 0.5  # the failed episode ends with its base at 0.5 m
@@ -194,6 +198,7 @@ def test_controlled_part_figures_of_a_hand_built_batch():
     assert part["base_acc_p95_ms2"] == pytest.approx(np.percentile([20.0, 1.0, 5.0, 1.0, 2.0], 95))
     assert whole["peak_joint_force_mean_N"] == pytest.approx(850.0)
     assert part["peak_joint_force_mean_N"] == pytest.approx(350.0)  # (300 + 400) / 2
+    assert part["peak_leg_joint_force_mean_N"] == pytest.approx(300.0)  # (200 + 400) / 2: the arm's 300 N apart
     for key in ("base_impulse_sum_mean_Ns", "peak_base_impulse_mean_Ns", "base_acc_p95_ms2", "peak_joint_force_mean_N"):
         assert part[key] < whole[key]
     assert s["fall_part"] == part  # 1 s after the drives come back covers the 2-3 controlled steps of 0.2 s

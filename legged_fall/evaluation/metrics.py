@@ -27,6 +27,7 @@ class EpisodeBatch:
     base_impulse: np.ndarray  # N s of base contact impulse in each policy step
     base_acc: np.ndarray  # m/s^2, magnitude of the base COM acceleration averaged over the policy step
     joint_force: np.ndarray  # N, largest internal force over all joints within the policy step
+    leg_joint_force: np.ndarray  # N, the same over the leg joints: the arm's own peaks apart (ANYmal C: all joints)
     base_height: np.ndarray  # m
     active: np.ndarray  # whether the actuators were enabled in the step
     mean_abs_torque: np.ndarray  # (episodes, joints) Nm, over the steps with the actuators enabled
@@ -54,7 +55,8 @@ class Recorder:
     def __init__(self, env) -> None:
         self.env = env
         self.rows: dict[str, list[torch.Tensor]] = {k: [] for k in ("base_impulse", "base_acc", "joint_force",
-                                                                     "base_height", "active")}
+                                                                     "leg_joint_force", "base_height", "active")}
+        self.legs = env.robot.columns("legs")
         self.abs_torque = torch.zeros(env.num_envs, env.num_joints, device=env.device)
         self.active_steps = torch.zeros(env.num_envs, device=env.device)
         self.episode_return = torch.zeros(env.num_envs, device=env.device)
@@ -88,6 +90,7 @@ class Recorder:
         self.rows["base_impulse"].append(env.damage.base_impulse)
         self.rows["base_acc"].append(env.damage.net_force[:, 0].norm(dim=-1) / self.base_mass)
         self.rows["joint_force"].append(env.damage.peak_joint_force.max(dim=-1).values)
+        self.rows["leg_joint_force"].append(env.damage.peak_joint_force[:, self.legs].max(dim=-1).values)
         height = env.base_height.clone()
         end = extras.get("episode_end")
         if end is not None:  # the env has already reset these: take their state at the horizon
@@ -148,6 +151,7 @@ def damage_figures(b: EpisodeBatch, mask: np.ndarray) -> dict:
     peak_impulse = _peaks(b.base_impulse, mask)
     peak_acc = _peaks(b.base_acc, mask)
     peak_force = _peaks(b.joint_force, mask)
+    peak_leg_force = _peaks(b.leg_joint_force, mask)
     rows = mask.any(axis=1)
     force = np.where(mask, b.joint_force, np.nan)[rows]
     p95_force = np.nanpercentile(force, 95, axis=1) if rows.any() else np.array([])
@@ -168,6 +172,7 @@ def damage_figures(b: EpisodeBatch, mask: np.ndarray) -> dict:
         "peak_base_acc_max_ms2": _max(peak_acc),
         "peak_joint_force_mean_N": _mean(peak_force),
         "peak_joint_force_p95_N": _percentile(peak_force, 95),
+        "peak_leg_joint_force_mean_N": _mean(peak_leg_force),
         "joint_force_p95_in_fall_mean_N": _mean(p95_force),
     }
 
