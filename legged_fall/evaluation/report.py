@@ -29,7 +29,7 @@ DAMAGE_ROWS = [
     ("peak_base_acc_mean_ms2", "peak base acceleration per episode, mean (m/s^2)", "{:.1f}"),
     ("peak_joint_force_mean_N", "peak joint internal force per episode, mean (N)", "{:.0f}"),
     ("peak_joint_force_p95_N", "peak joint internal force per episode, p95 (N)", "{:.0f}"),
-    ("peak_leg_joint_force_mean_N", "the same over the leg joints only, mean (N)", "{:.0f}"),
+    ("peak_leg_joint_force_mean_N", "peak leg joint internal force per episode, mean (N)", "{:.0f}"),
     ("joint_force_p95_in_fall_mean_N", "p95 of joint internal force in an episode, mean (N)", "{:.0f}"),
 ]
 
