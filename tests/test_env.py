@@ -239,6 +239,28 @@ def test_righting_torque_turns_the_base_upright_and_vanishes_when_upright():
     assert torch.from_numpy(env.sim._xfrc_applied[:, base, 3:]).abs().max() == 0.0
 
 
+def test_joint_internal_force_term_counts_the_capped_excess_over_the_threshold():
+    env = make_env(num_envs=2, rewards__scales__joint_internal_force=-100.0)
+    env.damage.peak_joint_force.zero_()
+    env.damage.peak_joint_force[0, 0] = 1500.0  # 0.5 kN over the 1 kN threshold
+    env.damage.peak_joint_force[0, 3] = 9000.0  # 8 kN over, counted as the 5 kN cap
+    env.damage.peak_joint_force[1] = 900.0
+    assert env.rewards._reward_joint_internal_force().tolist() == pytest.approx([5.5, 0.0])
+
+
+def test_joint_internal_force_term_leaves_a_robot_standing_on_its_drives_free():
+    env = make_env(num_envs=4, curriculum__steps=100, curriculum__standing_fraction=1.0,
+                   rewards__scales__joint_internal_force=-100.0)
+    env.reset()
+    for _ in range(60):  # dropped onto its feet, it comes to rest
+        env.step(torch.zeros(4, env.num_actions))
+    env.rewards.episode_sums["joint_internal_force"].zero_()
+    for _ in range(20):
+        env.step(torch.zeros(4, env.num_actions))
+        assert 100.0 < float(env.damage.peak_joint_force.max()) < AlmaRecoverCfg.rewards.joint_force_threshold
+    assert torch.equal(env.rewards.episode_sums["joint_internal_force"], torch.zeros(4))
+
+
 def test_all_rewards_are_zero_while_actuators_are_disabled():
     env = make_env(num_envs=2, init_state__actuators_disabled_s=[1.0, 1.0])
     _, reward, _, _ = env.step(torch.ones(2, 18) * 3.0)

@@ -100,6 +100,8 @@ class AlmaRecoverCfg(BaseConfig):
           body_collision     sum_b ||lambda_b||^2, lambda_b = contact impulse on b over the policy step (N s)
           momentum_change    sum_b ||m_b a_b||, COM acceleration averaged over the policy step (N)
           body_yank          sum_b ||F_b[t] - F_b[t-1]||^2, F_b = net-force impulse m_b a_b dt over the step (N s)
+          joint_internal_force  sum_j clip(F_j - joint_force_threshold, 0, joint_force_cap), F_j = peak internal
+                             force of joint j in the step (kN); not in the paper, whose evaluation compares the peak
         Squared terms use impulses so that an impact of a few kN weighs like the task terms, not 1e4 more.
         """
 
@@ -120,6 +122,8 @@ class AlmaRecoverCfg(BaseConfig):
         # Every term is multiplied by this: returns of O(10), as the paper's Table II (12.9), which a critic
         # reaches in a few iterations; at 1 the returns of 50-2,000 leave it far behind its targets.
         return_scale = 0.01
+        joint_force_threshold = 1000.0  # N; the joint_internal_force term leaves forces below it free
+        joint_force_cap = 5000.0  # N of excess per joint and step that the term counts at most
 
         class scales:
             _open = True  # a task may add a term: a _reward_<name> method and its scale here
@@ -129,6 +133,7 @@ class AlmaRecoverCfg(BaseConfig):
             body_collision = -0.2
             momentum_change = -5e-3
             body_yank = -5e-2
+            joint_internal_force = 0.0  # off: at -100 from the shipped policy, mixed (in_training/jointforce/)
             # smoothness: a standing robot must hold every joint below 0.01 rad/s; a tenth of these until the
             # curriculum's light_penalties end (the lineage's step 4, in_training/smooth/: 10x at iteration 4000)
             action_rate = -3e-2

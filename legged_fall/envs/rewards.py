@@ -98,6 +98,11 @@ class RecoveryRewards:
         damage = self.env.damage
         return torch.sum((damage.net_impulse - damage.last_net_impulse).square().sum(-1), dim=-1)
 
+    def _reward_joint_internal_force(self) -> torch.Tensor:
+        # linear and capped: the squeezes of self-contact reach 20-30 kN and would outweigh everything else
+        excess = self.env.damage.peak_joint_force - self.cfg.joint_force_threshold
+        return torch.sum(excess.clamp(min=0.0, max=self.cfg.joint_force_cap) / 1000.0, dim=-1)
+
     # -- smoothness terms ----------------------------------------------------------------------
     def _reward_action_rate(self) -> torch.Tensor:
         return torch.sum((self.env.actions - self.env.last_actions) ** 2, dim=-1)
