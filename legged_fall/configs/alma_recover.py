@@ -101,7 +101,7 @@ class AlmaRecoverCfg(BaseConfig):
           momentum_change    sum_b ||m_b a_b||, COM acceleration averaged over the policy step (N)
           body_yank          sum_b ||F_b[t] - F_b[t-1]||^2, F_b = net-force impulse m_b a_b dt over the step (N s)
           joint_internal_force  sum_j clip(F_j - joint_force_threshold, 0, joint_force_cap), F_j = peak internal
-                             force of joint j in the step (kN); not in the paper, whose evaluation compares the peak
+                             force of joint j in the step (kN); not a term of the paper, only one of its metrics
         Squared terms use impulses so that an impact of a few kN weighs like the task terms, not 1e4 more.
         """
 
