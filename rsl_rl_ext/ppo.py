@@ -9,6 +9,7 @@ import torch
 from rsl_rl.algorithms import PPO
 from tensordict import TensorDict
 
+from rsl_rl_ext.symmetry import SharedForwardSymmetry
 from rsl_rl_ext.value_error import EpisodeValueError
 
 
@@ -41,6 +42,8 @@ class FallPPO(PPO):
     def __init__(self, *args, critic_learning_rate: float | None = None, mask_disabled_actions: bool = False,
                  action_std_cap: dict | None = None, **kwargs) -> None:
         super().__init__(*args, **kwargs)
+        if self.symmetry is not None:
+            self.symmetry = SharedForwardSymmetry(**kwargs["symmetry_cfg"])
         self.action_std_cap = action_std_cap
         if action_std_cap is not None:
             distribution = getattr(self.actor, "distribution", None)

@@ -4,6 +4,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from rsl_rl.extensions import Symmetry
 
 import legged_fall.tasks  # noqa: F401
 from legged_fall.configs.base_config import to_dict
@@ -11,6 +12,7 @@ from legged_fall.registry import make_cfgs, make_env
 from legged_fall.scripts import learning_curve, train
 from legged_fall.training import make_evaluator, rsl_rl_cfg
 from rsl_rl_ext.runner import FallRunner
+from rsl_rl_ext.symmetry import SharedForwardSymmetry
 from rsl_rl_ext.value_error import EpisodeValueError
 
 SHORT = ["env.env.num_envs=16", "env.sim.nthread=1", "env.env.episode_length_s=0.6",
@@ -73,6 +75,32 @@ def test_actions_of_the_disabled_phase_get_no_advantage_and_the_rest_keep_theirs
     enabled = storage.observations["mdp"][..., 1]  # whether the drives act in the step the observation starts
     assert (advantages[enabled == 0] == 0).all() and (enabled == 0).sum() > 16
     assert (advantages[enabled == 1] != 0).float().mean() > 0.99
+
+
+def _logging(update, logged: list[dict]):
+    """update, appending each call's losses to logged."""
+    def logged_update() -> dict:
+        logged.append(update())
+        return logged[-1]
+    return logged_update
+
+
+def test_the_mirror_loss_from_the_shared_forward_is_rsl_rl_libs_and_leaves_training_unchanged():
+    runs = {}
+    for symmetry_class in (Symmetry, SharedForwardSymmetry):
+        runner = _runner(SHORT)
+        shared = runner.alg.symmetry
+        assert type(shared) is SharedForwardSymmetry  # FallPPO's default
+        runner.alg.symmetry = symmetry_class(shared.env, shared.data_augmentation_func, True, False, 0.0)
+        logged = []
+        runner.alg.update = _logging(runner.alg.update, logged)
+        runner.learn(2)
+        runs[symmetry_class] = (logged, [p.detach().clone() for p in runner.alg.actor.parameters()])
+    (reference_losses, reference_actor), (losses, actor) = runs[Symmetry], runs[SharedForwardSymmetry]
+    assert [d["symmetry"] for d in losses] == [d["symmetry"] for d in reference_losses]
+    assert all(d["symmetry"] > 0 for d in losses)  # a random actor is not mirror-symmetric
+    assert [d["surrogate"] for d in losses] == [d["surrogate"] for d in reference_losses]
+    assert all(torch.equal(a, b) for a, b in zip(actor, reference_actor, strict=True))
 
 
 def test_the_action_std_cap_holds_from_its_iteration_on_and_after_a_resume(tmp_path):
