@@ -11,9 +11,10 @@ from rsl_rl.storage import RolloutStorage
 class SharedForwardSymmetry(Symmetry):
     """Symmetry whose mirror loss reuses the action means of PPO's forward pass on the augmented batch.
 
-    rsl-rl-lib's compute_loss runs the actor a second time on that batch, with autograd, even when the loss is only
-    logged (use_mirror_loss False): a fifth of the PPO update on 2 CPU cores. PPO.update calls compute_loss right
-    after its own actor forward on the same observations and parameters, so the means are the same numbers.
+    rsl-rl-lib's compute_loss runs the actor a second time on that batch, with autograd, even when the loss is
+    only logged (use_mirror_loss False): 15-19 % of the PPO update on 2 CPU cores (benchmarks/ppo_update.py).
+    PPO.update calls compute_loss right after its own actor forward on the same observations and parameters,
+    so the means are the same numbers.
     """
 
     def compute_loss(self, actor: MLPModel, batch: RolloutStorage.Batch, original_batch_size: int) -> torch.Tensor:
