@@ -33,7 +33,8 @@ def main() -> None:
     times: dict[str, list[float]] = {name: [] for name in variants}
     for _ in range(args.repeats):
         for name, symmetry_class in variants.items():
-            alg.symmetry = symmetry_class(shared.env, shared.data_augmentation_func, True, False, 0.0)
+            alg.symmetry = symmetry_class(shared.env, shared.data_augmentation_func, shared.use_data_augmentation,
+                                           shared.use_mirror_loss, shared.mirror_loss_coeff)
             t0 = time.perf_counter()
             alg.update()
             times[name].append(time.perf_counter() - t0)
