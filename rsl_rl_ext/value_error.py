@@ -5,6 +5,13 @@ from __future__ import annotations
 import torch
 
 
+def discount_matrix(size: int, gamma: float, device: torch.device | str = "cpu") -> torch.Tensor:
+    """D[k, t] = gamma^(k - t) for k >= t, else 0: D^T @ rewards (T, ...) gives each step's discounted return."""
+    k = torch.arange(size, device=device)
+    power = (k[:, None] - k[None, :]).float()
+    return torch.where(power >= 0, gamma**power, torch.zeros((), device=device))
+
+
 class EpisodeValueError:
     """Keeps each env's values and rewards for its running episode; scores an episode when it ends."""
 
@@ -14,20 +21,14 @@ class EpisodeValueError:
         self.values = torch.zeros(capacity, num_envs, device=self.device)
         self.rewards = torch.zeros(capacity, num_envs, device=self.device)
         self.length = torch.zeros(num_envs, dtype=torch.long, device=self.device)
-        self._discount = self._discount_matrix(capacity)
-
-    def _discount_matrix(self, size: int) -> torch.Tensor:
-        """D[k, t] = gamma^(k - t) for k >= t, so that returns = D^T-weighted sums of future rewards."""
-        k = torch.arange(size, device=self.device)
-        power = (k[:, None] - k[None, :]).float()
-        return torch.where(power >= 0, self.gamma**power, torch.zeros((), device=self.device))
+        self._discount = discount_matrix(capacity, gamma, self.device)
 
     def _grow(self) -> None:
         cap = self.values.shape[0]
         pad = torch.zeros_like(self.values)
         self.values = torch.cat([self.values, pad])
         self.rewards = torch.cat([self.rewards, pad.clone()])
-        self._discount = self._discount_matrix(2 * cap)
+        self._discount = discount_matrix(2 * cap, self.gamma, self.device)
 
     def add(self, values: torch.Tensor, rewards: torch.Tensor, dones: torch.Tensor,
             truncated: torch.Tensor | None = None) -> torch.Tensor | None:
