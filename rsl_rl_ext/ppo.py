@@ -22,6 +22,16 @@ class FixedRateGroupsAdam(torch.optim.Adam):
                 group["lr"] = group["fixed_lr"]
         return super().step(closure)
 
+    def load_state_dict(self, state_dict: dict) -> None:
+        """Load the moments and the rates, but keep the fixed rates of this optimiser's config.
+
+        torch restores each group's saved settings, so a resumed run would silently keep the checkpoint's rate.
+        """
+        fixed = [group.get("fixed_lr") for group in self.param_groups]
+        super().load_state_dict(state_dict)
+        for group, rate in zip(self.param_groups, fixed):
+            group["fixed_lr"] = rate
+
 
 class FallPPO(PPO):
     """PPO whose env steps also feed an EpisodeValueError (logged as Value/error).

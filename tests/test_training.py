@@ -66,6 +66,19 @@ def test_the_critic_trains_at_its_own_fixed_rate_while_the_kl_schedule_moves_the
     assert {id(p) for p in critic_group["params"]} == {id(p) for p in runner.alg.critic.parameters()}
 
 
+def test_a_resume_trains_the_critic_at_the_configs_rate_not_the_checkpoints(tmp_path):
+    runner = _runner([*SHORT, "train.algorithm.critic_learning_rate=2e-3"])
+    runner.learn(1)
+    runner.save(str(tmp_path / "model_0.pt"))
+    steps = float(runner.alg.optimizer.state[runner.alg.optimizer.param_groups[1]["params"][0]]["step"])
+    resumed = _runner([*SHORT, "train.algorithm.critic_learning_rate=3e-4"])
+    resumed.load(str(tmp_path / "model_0.pt"))
+    resumed.learn(1)
+    critic_group = resumed.alg.optimizer.param_groups[1]
+    assert critic_group["lr"] == 3e-4
+    assert float(resumed.alg.optimizer.state[critic_group["params"][0]]["step"]) == 2 * steps  # Adam's state came back
+
+
 def test_actions_of_the_disabled_phase_get_no_advantage_and_the_rest_keep_theirs():
     runner = _runner([*SHORT, "train.algorithm.mask_disabled_actions=true",
                       "env.init_state.actuators_disabled_s=[0.05, 0.15]"])
