@@ -78,5 +78,6 @@ def main(argv: list[str] | None = None) -> None:
           f"noise {float(noise.mean()):.4f} (the variance across repeats: no critic removes it) + the critic's "
           f"squared bias {float(bias.mean()):.4f}; return std across repeats {float(noise.sqrt().mean()):.2f}")
 
+
 if __name__ == "__main__":
     main()
