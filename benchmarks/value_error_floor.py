@@ -54,11 +54,10 @@ def main(argv: list[str] | None = None) -> None:
     loaded = load_policy(TASK, args.checkpoint, num_envs=args.falls, noise=True)
     gamma = float(loaded.runner.alg.gamma)
     run = rollouts(loaded, args.seed, args.repeats)
-    values = run["values"]
-    returns = torch.einsum("kt,rkf->rtf", discount_matrix(values.shape[1], gamma), run["rewards"])
-    sq = (values - returns) ** 2
-    dt = loaded.env.dt
+    values, dt = run["values"], loaded.env.dt
     steps = values.shape[1]
+    returns = torch.einsum("kt,rkf->rtf", discount_matrix(steps, gamma), run["rewards"])
+    sq = (values - returns) ** 2
 
     print(f"{args.falls} falls of seed {args.seed} x {args.repeats} sampled rollouts, {args.checkpoint}; "
           f"gamma {gamma}, rewards as trained (return_scale {loaded.env.cfg.rewards.return_scale})")
