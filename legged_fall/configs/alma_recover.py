@@ -164,8 +164,8 @@ class AlmaRecoverCfg(BaseConfig):
         righting_torque = 600.0
 
         class standup_fade:
-            """A second fade, off by default (steps = 0): a pull and a righting torque, switched on at `start`, fade
-            to 0 at `steps`. The shipped lineage, which ended its first fade sitting on its rear (base 0.44 m,
+            """A second fade, off by default (steps = 0): its aids, switched on at `start`, fade to 0 at `steps`, on top
+            of the first fade's. The shipped lineage, which ended its first fade sitting on its rear (base 0.44 m,
             tilted 57 deg), stood up with it at 3200-3800 (start 153_600, steps 182_400). The fresh run of today's
             defaults stood up at 2900-3000 without it, and switching it on at 3200 undid that (in-training success
             0.086 against 0.773 at 3300; in_training/fresh/README.md)."""
@@ -174,6 +174,8 @@ class AlmaRecoverCfg(BaseConfig):
             steps = 0
             assist_force = 0.5  # share of the robot's weight
             righting_torque = 300.0  # Nm
+            standing_fraction = 0.0
+            dense_task_weight = 0.0
 
         class light_penalties:
             """The smoothness penalties at a tenth until iteration 4000, by which the shipped lineage stood up: raised
