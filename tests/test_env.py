@@ -144,6 +144,17 @@ def test_curriculum_sums_its_fades_each_from_its_start_at_full_value_to_zero_at_
     assert at(0) == 0.0 and at(450) == 0.0
 
 
+def test_the_second_fade_holds_every_aid_of_the_first_and_adds_to_it():
+    cfg = AlmaRecoverCfg().curriculum
+    aids = ("standing_fraction", "dense_task_weight", "assist_force", "righting_torque")
+    second = cfg.standup_fade
+    assert all(hasattr(second, name) for name in aids)  # so that --override can set each on the second fade
+    cfg.steps, second.start, second.steps, second.standing_fraction = 100, 0, 200, 0.2
+    curriculum = FadingCurriculum(cfg)
+    curriculum.load_state_dict({"steps": 50})
+    assert curriculum.value("standing_fraction") == pytest.approx(0.5 * cfg.standing_fraction + 0.75 * 0.2)
+
+
 def test_light_penalties_weigh_their_terms_until_their_step_and_never_in_the_paper_task():
     light = SimpleNamespace(until=200, weight=0.1, terms=["joint_velocity"])
     cfg = SimpleNamespace(steps=300, fade_start=0, light_penalties=light)
