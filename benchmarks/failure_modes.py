@@ -1,0 +1,88 @@
+"""Why a policy's failed falls fail: standing but still moving (which joints, how late it stood) or not standing.
+
+On the given falls (the evaluation's first batch, no observation noise, mean actions), one policy step before the
+horizon (the step after it resets the envs):
+(a) the shares standing and still (the success test), standing but moving and not standing;
+(b) for the standing-but-moving episodes, the joint that moves fastest and its speed, and when the base rose above
+    rise_height for good, against the successes';
+(c) the share of the standing episodes that is still at a few times before the horizon;
+(d) for the episodes not standing, how long the actuators stayed off, against all episodes.
+
+    python -m benchmarks.failure_modes [--checkpoint resources/policies/alma_recover/model.pt] [--episodes 512]
+        [--seed 7] [--rise_height 0.45]
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+
+import numpy as np
+
+from benchmarks.joint_force_sources import TASK, episode_peaks
+from legged_fall.evaluation.controllers import PolicyController
+from legged_fall.playback import load_policy
+
+
+class StateLog:
+    """Base height and joint speeds of every env after each policy step."""
+
+    def __init__(self) -> None:
+        self.height: list[np.ndarray] = []
+        self.speed: list[np.ndarray] = []
+
+    def __call__(self, env) -> None:
+        self.height.append(env.base_height.cpu().numpy().copy())
+        self.speed.append(env.joint_vel.abs().cpu().numpy().copy())
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(envs, steps) base height in m and (envs, steps, joints) joint speed in rad/s."""
+        return np.stack(self.height, axis=1), np.stack(self.speed, axis=1)
+
+
+def percentiles(x: np.ndarray, digits: int = 2) -> str:
+    """p10 / p50 / p90 of x, or '-' without samples."""
+    return " / ".join(f"{v:.{digits}f}" for v in np.percentile(x, [10, 50, 90])) if x.size else "-"
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--checkpoint", default="resources/policies/alma_recover/model.pt")
+    parser.add_argument("--episodes", type=int, default=512)
+    parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--rise_height", type=float, default=0.45, help="m; the base above it counts as risen")
+    args = parser.parse_args(argv)
+
+    loaded = load_policy(TASK, args.checkpoint, num_envs=args.episodes)
+    env = loaded.env
+    log = StateLog()
+    episode_peaks(env, PolicyController(loaded.policy), args.seed, log)
+    disabled_s = env.disabled_steps.cpu().numpy() * env.dt  # env.reseed + reset in episode_peaks drew these
+    height, speed = log.arrays()
+    c = env.cfg.success
+    standing = height[:, -1] > c.min_base_height
+    still_t = speed.max(axis=2) < c.max_joint_speed
+    success, moving, down = standing & still_t[:, -1], standing & ~still_t[:, -1], ~standing
+    print(f"{args.episodes} falls of seed {args.seed}, {args.checkpoint}, one step before the horizon: "
+          f"standing and still {success.mean():.3f}, standing but moving {moving.mean():.3f}, "
+          f"not standing {down.mean():.3f}")
+
+    risen = height > args.rise_height
+    # the first step of the last run above rise_height (the horizon's + 1 for a base below it at the end)
+    last_below = np.where((~risen).any(axis=1), risen.shape[1] - 1 - np.argmax(~risen[:, ::-1], axis=1), -1)
+    rise_s = (last_below + 1) * env.dt
+    fastest = Counter(env.robot.joint_names[j] for j in speed[moving, -1].argmax(axis=1))
+    print(f"\nstanding but moving ({moving.sum()}): fastest joint {dict(fastest.most_common())}")
+    print(f"  its speed (rad/s) p10 / p50 / p90: {percentiles(speed[moving, -1].max(axis=1), 3)}")
+    print(f"  rose above {args.rise_height} m for good at (s, p10 / p50 / p90): {percentiles(rise_s[moving])}; "
+          f"the successes at {percentiles(rise_s[success])}")
+
+    before = [(s, round(s / env.dt)) for s in (1.0, 0.5, 0.2, 0.1, env.dt)]
+    shares = ", ".join(f"{s:g} s before: {still_t[standing, -k].mean():.3f}" for s, k in before)
+    print(f"\nstanding at the horizon, the share still {shares}")
+    print(f"\nnot standing ({down.sum()}): actuators off for (s, p10 / p50 / p90) {percentiles(disabled_s[down])}, "
+          f"all falls {percentiles(disabled_s)}; final base height (m) {percentiles(height[down, -1])}")
+
+
+if __name__ == "__main__":
+    main()
