@@ -14,14 +14,12 @@ horizon (the step after it resets the envs):
 
 from __future__ import annotations
 
-import argparse
 from collections import Counter
 
 import numpy as np
 
-from benchmarks.joint_force_sources import TASK, episode_peaks
+from benchmarks.joint_force_sources import episode_peaks, parse_and_load, policy_analysis_parser
 from legged_fall.evaluation.controllers import PolicyController
-from legged_fall.playback import load_policy
 
 
 class StateLog:
@@ -46,14 +44,9 @@ def percentiles(x: np.ndarray, digits: int = 2) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--checkpoint", default="resources/policies/alma_recover/model.pt")
-    parser.add_argument("--episodes", type=int, default=512)
-    parser.add_argument("--seed", type=int, default=7)
+    parser = policy_analysis_parser(__doc__, episodes=512)
     parser.add_argument("--rise_height", type=float, default=0.45, help="m; the base above it counts as risen")
-    args = parser.parse_args(argv)
-
-    loaded = load_policy(TASK, args.checkpoint, num_envs=args.episodes)
+    args, loaded = parse_and_load(parser, argv)
     env = loaded.env
     log = StateLog()
     episode_peaks(env, PolicyController(loaded.policy), args.seed, log)

@@ -21,7 +21,7 @@ import torch
 
 from legged_fall.evaluation.cli import build_baseline
 from legged_fall.evaluation.controllers import PolicyController
-from legged_fall.playback import load_policy
+from legged_fall.playback import LoadedPolicy, load_policy
 from resources.robots import alma
 
 TASK = "alma_recover"
@@ -84,15 +84,25 @@ class ArmContactSurvey:
         self.pairs[" - ".join(names)] += 1
 
 
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def policy_analysis_parser(doc: str, episodes: int) -> argparse.ArgumentParser:
+    """The options of an analysis of a policy on fixed falls: its checkpoint, the number of falls and their seed."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
     parser.add_argument("--checkpoint", default="resources/policies/alma_recover/model.pt")
-    parser.add_argument("--episodes", type=int, default=256)
+    parser.add_argument("--episodes", type=int, default=episodes)
     parser.add_argument("--seed", type=int, default=7)
-    parser.add_argument("--shoulder_force", type=float, default=4000.0, help="N")
-    args = parser.parse_args(argv)
+    return parser
 
-    loaded = load_policy(TASK, args.checkpoint, num_envs=args.episodes)
+
+def parse_and_load(parser: argparse.ArgumentParser, argv: list[str] | None) -> tuple[argparse.Namespace, LoadedPolicy]:
+    """The parsed options and the checkpoint's policy in an env of one episode per fall."""
+    args = parser.parse_args(argv)
+    return args, load_policy(TASK, args.checkpoint, num_envs=args.episodes)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = policy_analysis_parser(__doc__, episodes=256)
+    parser.add_argument("--shoulder_force", type=float, default=4000.0, help="N")
+    args, loaded = parse_and_load(parser, argv)
     env = loaded.env
     legs = np.zeros(env.num_joints, bool)
     legs[env.robot.columns("legs")] = True
