@@ -5,7 +5,7 @@ horizon (the step after it resets the envs):
 (a) the shares standing and still (the success test), standing but moving and not standing;
 (b) for the standing-but-moving episodes, the joint that moves fastest and its speed, and when the base rose above
     rise_height for good, against the successes';
-(c) the share of the standing episodes that is still at a few times before the horizon;
+(c) the share of the standing episodes that meets the success test at a few times before the horizon;
 (d) for the episodes not standing, how long the actuators stayed off, against all episodes.
 
     python -m benchmarks.failure_modes [--checkpoint resources/policies/alma_recover/model.pt] [--episodes 512]
@@ -23,19 +23,21 @@ from legged_fall.evaluation.controllers import PolicyController
 
 
 class StateLog:
-    """Base height and joint speeds of every env after each policy step."""
+    """Base height, joint speeds and the task's success criterion (env.success) of every env after each policy step."""
 
     def __init__(self) -> None:
         self.height: list[np.ndarray] = []
         self.speed: list[np.ndarray] = []
+        self.success: list[np.ndarray] = []
 
     def __call__(self, env) -> None:
         self.height.append(env.base_height.cpu().numpy().copy())
         self.speed.append(env.joint_vel.abs().cpu().numpy().copy())
+        self.success.append(env.success().cpu().numpy().copy())
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        """(envs, steps) base height in m and (envs, steps, joints) joint speed in rad/s."""
-        return np.stack(self.height, axis=1), np.stack(self.speed, axis=1)
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """(envs, steps) base height in m, (envs, steps, joints) joint speed in rad/s, (envs, steps) success."""
+        return tuple(np.stack(x, axis=1) for x in (self.height, self.speed, self.success))
 
 
 def percentiles(x: np.ndarray, digits: int = 2) -> str:
@@ -51,11 +53,10 @@ def main(argv: list[str] | None = None) -> None:
     log = StateLog()
     episode_peaks(env, PolicyController(loaded.policy), args.seed, log)
     disabled_s = env.disabled_steps.cpu().numpy() * env.dt  # env.reseed + reset in episode_peaks drew these
-    height, speed = log.arrays()
-    c = env.cfg.success
-    standing = height[:, -1] > c.min_base_height
-    still_t = speed.max(axis=2) < c.max_joint_speed
-    success, moving, down = standing & still_t[:, -1], standing & ~still_t[:, -1], ~standing
+    height, speed, success_t = log.arrays()
+    standing = height[:, -1] > env.cfg.success.min_base_height
+    success, down = success_t[:, -1], ~standing
+    moving = standing & ~success
     print(f"{args.episodes} falls of seed {args.seed}, {args.checkpoint}, one step before the horizon: "
           f"standing and still {success.mean():.3f}, standing but moving {moving.mean():.3f}, "
           f"not standing {down.mean():.3f}")
@@ -71,8 +72,8 @@ def main(argv: list[str] | None = None) -> None:
           f"the successes at {percentiles(rise_s[success])}")
 
     before = [(s, round(s / env.dt)) for s in (1.0, 0.5, 0.2, 0.1, env.dt)]
-    shares = ", ".join(f"{s:g} s before: {still_t[standing, -k].mean():.3f}" for s, k in before)
-    print(f"\nstanding at the horizon, the share still {shares}")
+    shares = ", ".join(f"{s:g} s before: {success_t[standing, -k].mean():.3f}" for s, k in before)
+    print(f"\nstanding at the horizon, the share meeting the success test {shares}")
     print(f"\nnot standing ({down.sum()}): actuators off for (s, p10 / p50 / p90) {percentiles(disabled_s[down])}, "
           f"all falls {percentiles(disabled_s)}; final base height (m) {percentiles(height[down, -1])}")
 
