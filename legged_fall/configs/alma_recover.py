@@ -148,7 +148,9 @@ class AlmaRecoverCfg(BaseConfig):
         them the task is the paper's. The state (steps taken per env) is saved in checkpoints.
         """
 
-        steps = 144_000  # 3000 iterations of 48 steps
+        # 2500 iterations of 48 steps: with desired_kl 0.02 and the std cap the policy stands up at the fade's end
+        # (in_training/kl02cap07fade2500/ and its _seed1/); at 3000 (the earlier default) it did 400 iterations later
+        steps = 120_000
         fade_start = 0
         # Starting upright (Playground's Go1Getup keeps 40 % standing resets): the policy meets the goal
         # state and learns to hold it still, which the success test asks as much as standing up.
@@ -165,10 +167,10 @@ class AlmaRecoverCfg(BaseConfig):
 
         class standup_fade:
             """A second fade, off by default (steps = 0): its aids, switched on at `start`, fade to 0 at `steps`, on top
-            of the first fade's. The shipped lineage, which ended its first fade sitting on its rear (base 0.44 m,
-            tilted 57 deg), stood up with it at 3200-3800 (start 153_600, steps 182_400). The fresh run of today's
-            defaults stood up at 2900-3000 without it, and switching it on at 3200 undid that (in-training success
-            0.086 against 0.773 at 3300; in_training/fresh/README.md)."""
+            of the first fade's. The lineage shipped before, which ended its first fade sitting on its rear (base
+            0.44 m, tilted 57 deg), stood up with it at 3200-3800 (start 153_600, steps 182_400). A fresh run of the
+            earlier defaults (the first fade to 3000) stood up at 2900-3000 without it, and switching it on at 3200
+            undid that (in-training success 0.086 against 0.773 at 3300; in_training/fresh/README.md)."""
 
             start = 0
             steps = 0
@@ -178,9 +180,10 @@ class AlmaRecoverCfg(BaseConfig):
             dense_task_weight = 0.0
 
         class light_penalties:
-            """The smoothness penalties at a tenth until iteration 4000, by which the shipped lineage stood up: raised
-            10x there (in_training/smooth/), in-training success went 0.508 -> 0.648 at 4200 where the run without
-            reached 0.586. Full penalties from iteration 0 are not measured."""
+            """The smoothness penalties at a tenth until iteration 4000, the default run's end. Raised 10x there on the
+            lineage shipped before (in_training/smooth/), in-training success went 0.508 -> 0.648 at 4200 where the run
+            without reached 0.586; on the shipped policy's run it dipped and came back to its level 400 iterations
+            later (in_training/kl02cap07fade2500_penalties/). Full penalties from iteration 0 are not measured."""
 
             until = 192_000  # iteration 4000
             weight = 0.1
@@ -227,7 +230,9 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class runner:
         experiment_name = ""  # "": the task's name (logs/<task>/)
         run_name = ""
-        max_iterations = 6000  # ~5 h on 2 quiet CPU cores at the defaults (~3 s an iteration)
+        # the shipped policy is iteration 3700 of this recipe (seed 2); ~2.5 h on 2 quiet CPU cores (2.1-2.4 s an
+        # iteration), 3.8 h on a host with steal
+        max_iterations = 4000
         num_steps_per_env = 48  # as the paper: 4096 envs x 48 steps per iteration on a GPU
         save_interval = 100
         # every checkpoint is scored on this many fixed falls with mean actions (Eval/ in TensorBoard); 0: off
@@ -257,11 +262,13 @@ class AlmaRecoverTrainCfg(BaseConfig):
         # end reach back to the fall.
         gamma = 0.995
         lam = 0.98
-        desired_kl = 0.01
+        # at 0.01 the adaptive rate sat near its 1e-5 floor until the fade's end and the stand-up came 400 iterations
+        # after it (in_training/kl02from2000/, kl02cap07fade2500/)
+        desired_kl = 0.02
         max_grad_norm = 1.0
-        # The action std's cap from an iteration on (rsl_rl_ext.ppo.FallPPO): the lineage's step 5
-        # (in_training/stdcap/, its README has the A/B) capped it at 0.3 from 4300, where it had risen to 0.71.
-        action_std_cap = {"max": 0.3, "from_iteration": 4300}
+        # The action std's cap from an iteration on (rsl_rl_ext.ppo.FallPPO). Uncapped at desired_kl 0.02 the std
+        # drifted to 1.3 and the run lay through 2800 (in_training/kl02fade2500/); capped at 0.7 it stood up at 2500.
+        action_std_cap = {"max": 0.7, "from_iteration": 0}
         # left-right mirror augmentation (legged_fall/envs/symmetry.py): every minibatch also holds the mirror of
         # each sample; works for 18 and 12 (arm tucked) actions
         symmetry_cfg = {
