@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -81,7 +82,8 @@ def plot(rows: list[dict[str, float]], path: Path, title: str) -> None:
         row[1].plot(x, [r["final_base_height"] for r in rows], "o-")
         row[1].axhline(0.5, color="k", lw=0.5, ls="--")
         row[1].set(xlabel=label, ylabel="final base height (m)")
-    fig.suptitle(f"{title}: mean actions on fixed falls of the paper's task")
+    # a training resumed several times names every run folder: wrap rather than crop
+    fig.suptitle(textwrap.fill(f"{title}: mean actions on fixed falls of the paper's task", 110))
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
