@@ -148,8 +148,8 @@ class AlmaRecoverCfg(BaseConfig):
         them the task is the paper's. The state (steps taken per env) is saved in checkpoints.
         """
 
-        # 2500 iterations of 48 steps: with desired_kl 0.02 and the std cap the policy stands up at the fade's end
-        # (in_training/kl02cap07fade2500/ and its _seed1/); at 3000 (the earlier default) it did 400 iterations later
+        # 2500 iterations of 48 steps: with desired_kl 0.02 and the std cap two seeds stood up at the fade's end
+        # (in_training/kl02cap07fade2500/, _seed1/), 400 iterations before the earlier fade to 3000 did
         steps = 120_000
         fade_start = 0
         # Starting upright (Playground's Go1Getup keeps 40 % standing resets): the policy meets the goal
@@ -262,8 +262,8 @@ class AlmaRecoverTrainCfg(BaseConfig):
         # end reach back to the fall.
         gamma = 0.995
         lam = 0.98
-        # at 0.01 the adaptive rate sat near its 1e-5 floor until the fade's end and the stand-up came 400 iterations
-        # after it (in_training/kl02from2000/, kl02cap07fade2500/)
+        # at 0.01 the adaptive rate sat near its 1e-5 floor until the fade's end; at 0.02 it is ten times higher and
+        # the rise started 300 iterations sooner (in_training/kl02from2000/)
         desired_kl = 0.02
         max_grad_norm = 1.0
         # The action std's cap from an iteration on (rsl_rl_ext.ppo.FallPPO). Uncapped at desired_kl 0.02 the std
