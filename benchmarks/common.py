@@ -1,12 +1,18 @@
-"""Shared set-up for the benchmarks: a batch of limp robots lying on the ground after a fall."""
+"""Shared set-up for the benchmarks: limp robots lying on the ground after a fall, and the options, loading and
+rollout of the analyses of a policy on fixed falls."""
 
 from __future__ import annotations
+
+import argparse
 
 import numpy as np
 import torch
 
+from legged_fall.playback import LoadedPolicy, load_policy
 from legged_fall.sim.batched import BatchedSim
 from resources.robots import alma
+
+TASK = "alma_recover"  # the task the policy analyses load their checkpoints into
 
 
 def fallen_states(num_envs: int, seed: int = 0, settle_s: float = 1.5) -> tuple[np.ndarray, np.ndarray]:
@@ -25,3 +31,34 @@ def fallen_states(num_envs: int, seed: int = 0, settle_s: float = 1.5) -> tuple[
     zero = torch.zeros(num_envs, alma.NUM_JOINTS)
     sim.step(zero, nstep=int(settle_s / sim.dt))
     return sim.state_arrays()
+
+
+def policy_analysis_parser(doc: str, episodes: int) -> argparse.ArgumentParser:
+    """The options of an analysis of a policy on fixed falls: its checkpoint, the number of falls and their seed."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--checkpoint", default="resources/policies/alma_recover/model.pt")
+    parser.add_argument("--episodes", type=int, default=episodes)
+    parser.add_argument("--seed", type=int, default=7)
+    return parser
+
+
+def parse_and_load(parser: argparse.ArgumentParser, argv: list[str] | None) -> tuple[argparse.Namespace, LoadedPolicy]:
+    """The parsed options and the checkpoint's policy in an env of one episode per fall."""
+    args = parser.parse_args(argv)
+    return args, load_policy(TASK, args.checkpoint, num_envs=args.episodes)
+
+
+def episode_peaks(env, controller, seed: int, on_step=None) -> np.ndarray:
+    """(envs, joints) largest internal force of each joint over each episode's controlled part (N)."""
+    peak = torch.zeros(env.num_envs, env.num_joints)
+    with torch.inference_mode():
+        env.reseed(seed)
+        obs = env.reset()
+        controller.start(env)
+        for _ in range(env.max_episode_length - 1):  # the last step would reset the envs to the next falls
+            obs, *_ = env.step(controller.act(env, obs))
+            force = env.damage.peak_joint_force.cpu() * env.actuators_enabled_last_step.cpu().unsqueeze(-1)
+            peak = torch.maximum(peak, force)
+            if on_step is not None:
+                on_step(env)
+    return peak.numpy()

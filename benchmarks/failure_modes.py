@@ -18,7 +18,7 @@ from collections import Counter
 
 import numpy as np
 
-from benchmarks.joint_force_sources import episode_peaks, parse_and_load, policy_analysis_parser
+from benchmarks.common import episode_peaks, parse_and_load, policy_analysis_parser
 from legged_fall.evaluation.controllers import PolicyController
 
 

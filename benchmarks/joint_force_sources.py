@@ -11,7 +11,6 @@
 
 from __future__ import annotations
 
-import argparse
 import copy
 from collections import Counter
 
@@ -19,29 +18,12 @@ import mujoco
 import numpy as np
 import torch
 
+from benchmarks.common import TASK, episode_peaks, parse_and_load, policy_analysis_parser
 from legged_fall.evaluation.cli import build_baseline
 from legged_fall.evaluation.controllers import PolicyController
-from legged_fall.playback import LoadedPolicy, load_policy
 from resources.robots import alma
 
-TASK = "alma_recover"
 SHOULDER_JOINTS = ("SH_ROT", "SH_FLE")
-
-
-def episode_peaks(env, controller, seed: int, on_step=None) -> np.ndarray:
-    """(envs, joints) largest internal force of each joint over each episode's controlled part (N)."""
-    peak = torch.zeros(env.num_envs, env.num_joints)
-    with torch.inference_mode():
-        env.reseed(seed)
-        obs = env.reset()
-        controller.start(env)
-        for _ in range(env.max_episode_length - 1):  # the last step would reset the envs to the next falls
-            obs, *_ = env.step(controller.act(env, obs))
-            force = env.damage.peak_joint_force.cpu() * env.actuators_enabled_last_step.cpu().unsqueeze(-1)
-            peak = torch.maximum(peak, force)
-            if on_step is not None:
-                on_step(env)
-    return peak.numpy()
 
 
 class ArmContactSurvey:
@@ -82,21 +64,6 @@ class ArmContactSurvey:
         self.kinds["self" if self_contact else "ground"] += 1
         names = sorted(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in (b1, b2))
         self.pairs[" - ".join(names)] += 1
-
-
-def policy_analysis_parser(doc: str, episodes: int) -> argparse.ArgumentParser:
-    """The options of an analysis of a policy on fixed falls: its checkpoint, the number of falls and their seed."""
-    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
-    parser.add_argument("--checkpoint", default="resources/policies/alma_recover/model.pt")
-    parser.add_argument("--episodes", type=int, default=episodes)
-    parser.add_argument("--seed", type=int, default=7)
-    return parser
-
-
-def parse_and_load(parser: argparse.ArgumentParser, argv: list[str] | None) -> tuple[argparse.Namespace, LoadedPolicy]:
-    """The parsed options and the checkpoint's policy in an env of one episode per fall."""
-    args = parser.parse_args(argv)
-    return args, load_policy(TASK, args.checkpoint, num_envs=args.episodes)
 
 
 def main(argv: list[str] | None = None) -> None:
