@@ -3,7 +3,9 @@
 (a) per controller, the peak joint internal force of each episode's controlled part over the leg joints and over
     the arm joints (mean and p95); (b) for the policy, the joint that carries each episode's peak; (c) for the
     policy's episodes with a shoulder joint above --shoulder_force, the contacts on the arm links at the first such
-    step: with the robot's own links (the folded arm pressed on itself, left out of the damage rewards) or the ground.
+    step: with the robot's own links (the folded arm pressed on itself, left out of the damage rewards) or the ground;
+    (d) per controller, the legs' peak in windows of time after the drives come back (is the excess the fall, the
+    righting on the ground or the stand?).
 
     python -m benchmarks.joint_force_sources [--checkpoint resources/policies/alma_recover/model.pt]
         [--episodes 256] [--seed 7] [--shoulder_force 4000]
@@ -24,6 +26,24 @@ from legged_fall.evaluation.controllers import PolicyController
 from resources.robots import alma
 
 SHOULDER_JOINTS = ("SH_ROT", "SH_FLE")
+WINDOWS_S = ((0.0, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 3.0), (3.0, 6.0))  # after the drives come back
+
+
+class LegPeakWindows:
+    """Each episode's largest leg joint internal force in each window of time after its drives came back."""
+
+    def __init__(self, env, legs: np.ndarray) -> None:
+        self.legs, self.dt = torch.from_numpy(legs), env.dt
+        self.controlled_s = torch.zeros(env.num_envs)
+        self.peak = torch.zeros(env.num_envs, len(WINDOWS_S))
+
+    def __call__(self, env) -> None:
+        on = env.actuators_enabled_last_step.cpu()
+        self.controlled_s += on * self.dt
+        force = env.damage.peak_joint_force.cpu()[:, self.legs].max(dim=-1).values * on
+        for w, (lo, hi) in enumerate(WINDOWS_S):
+            inside = on & (self.controlled_s > lo) & (self.controlled_s <= hi)
+            self.peak[:, w] = torch.maximum(self.peak[:, w], force * inside)
 
 
 class ArmContactSurvey:
@@ -74,9 +94,13 @@ def main(argv: list[str] | None = None) -> None:
     legs = np.zeros(env.num_joints, bool)
     legs[env.robot.columns("legs")] = True
     survey = ArmContactSurvey(env, args.shoulder_force)
-    peaks = {"policy": episode_peaks(env, PolicyController(loaded.policy), args.seed, survey)}
+    windows = {"policy": LegPeakWindows(env, legs)}
+    peaks = {"policy": episode_peaks(env, PolicyController(loaded.policy), args.seed,
+                                     lambda e: (survey(e), windows["policy"](e)))}
     for name in ("freeze", "damp"):
-        peaks[name] = episode_peaks(*build_baseline(TASK, name, copy.deepcopy(env.cfg)), args.seed)
+        baseline_env, controller = build_baseline(TASK, name, copy.deepcopy(env.cfg))
+        windows[name] = LegPeakWindows(baseline_env, legs)
+        peaks[name] = episode_peaks(baseline_env, controller, args.seed, windows[name])
 
     print(f"{args.episodes} falls of seed {args.seed}, {args.checkpoint}; peak joint internal force per episode "
           "over its controlled part (N)")
@@ -91,6 +115,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"policy: {len(survey.seen)} episodes with a shoulder joint above {args.shoulder_force:.0f} N; the arm's "
           f"largest contact at the first such step: {dict(survey.kinds)}")
     print("  by body pair:", ", ".join(f"{p} {n}" for p, n in survey.pairs.most_common(6)))
+    print("\nlegs' peak joint internal force per episode in windows of time after the drives come back, mean (N)")
+    print("| controller | " + " | ".join(f"{lo:g}-{hi:g} s" for lo, hi in WINDOWS_S) + " |")
+    print("|---|" + "---|" * len(WINDOWS_S))
+    for name, w in windows.items():
+        print(f"| {name} | " + " | ".join(f"{v:.0f}" for v in w.peak.mean(dim=0).tolist()) + " |")
 
 
 if __name__ == "__main__":
