@@ -33,16 +33,15 @@ class LegPeakWindows:
     """Each episode's largest leg joint internal force in each window of time after its drives came back."""
 
     def __init__(self, env, legs: np.ndarray) -> None:
-        self.legs, self.dt = torch.from_numpy(legs), env.dt
-        self.controlled_s = torch.zeros(env.num_envs)
+        self.legs = torch.from_numpy(legs)
+        self.bounds = [(round(lo / env.dt), round(hi / env.dt)) for lo, hi in WINDOWS_S]  # in policy steps
         self.peak = torch.zeros(env.num_envs, len(WINDOWS_S))
 
     def __call__(self, env) -> None:
-        on = env.actuators_enabled_last_step.cpu()
-        self.controlled_s += on * self.dt
-        force = env.damage.peak_joint_force.cpu()[:, self.legs].max(dim=-1).values * on
-        for w, (lo, hi) in enumerate(WINDOWS_S):
-            inside = on & (self.controlled_s > lo) & (self.controlled_s <= hi)
+        controlled_steps = (env.episode_length_buf - env.disabled_steps).cpu()  # the step just taken counts as 1
+        force = env.damage.peak_joint_force.cpu()[:, self.legs].max(dim=-1).values
+        for w, (lo, hi) in enumerate(self.bounds):
+            inside = (controlled_steps > lo) & (controlled_steps <= hi)
             self.peak[:, w] = torch.maximum(self.peak[:, w], force * inside)
 
 
