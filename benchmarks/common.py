@@ -8,6 +8,7 @@ import argparse
 import numpy as np
 import torch
 
+from legged_fall.evaluation.run import control_steps, start_falls
 from legged_fall.playback import LoadedPolicy, load_policy
 from legged_fall.sim.batched import BatchedSim
 from resources.robots import alma
@@ -52,11 +53,9 @@ def episode_peaks(env, controller, seed: int, on_step=None) -> np.ndarray:
     """(envs, joints) largest internal force of each joint over each episode's controlled part (N)."""
     peak = torch.zeros(env.num_envs, env.num_joints)
     with torch.inference_mode():
-        env.reseed(seed)
-        obs = env.reset()
-        controller.start(env)
-        for _ in range(env.max_episode_length - 1):  # the last step would reset the envs to the next falls
-            obs, *_ = env.step(controller.act(env, obs))
+        obs = start_falls(env, controller, seed)
+        # the last step would reset the envs to the next falls
+        for _ in control_steps(env, controller, obs, env.max_episode_length - 1):
             force = env.damage.peak_joint_force.cpu() * env.actuators_enabled_last_step.cpu().unsqueeze(-1)
             peak = torch.maximum(peak, force)
             if on_step is not None:
