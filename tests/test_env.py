@@ -372,6 +372,15 @@ def test_smoothness_and_damage_terms_on_hand_built_values():
     assert r._reward_body_yank().tolist() == [3.0 * nb, 3.0 * nb]
 
 
+def test_joint_stillness_pays_each_still_joint_only_above_the_success_height():
+    env = make_env(num_envs=3)
+    env.base_height = torch.tensor([0.55, 0.55, 0.3])  # the third lies below the 0.5 m success height
+    env.joint_vel = torch.zeros(3, 18)
+    env.joint_vel[1, -1] = 1.4  # the wrist's chatter: its joint earns exp(-1.96)
+    still = env.rewards._reward_joint_stillness().tolist()
+    assert still == pytest.approx([1.0, (17 + math.exp(-1.96)) / 18, 0.0], abs=1e-4)
+
+
 def test_arm_tucked_variant_holds_the_arm_and_drives_the_legs():
     from legged_fall.configs.variants import AlmaRecoverArmTuckedCfg
 

@@ -107,7 +107,8 @@ class AlmaRecoverCfg(BaseConfig):
 
         terms_class = "legged_fall.envs.rewards:RecoveryRewards"  # holds the _reward_<name> terms
         task_window_s = 2.0  # task rewards only in the last 2 s
-        task_window_terms = ["stand_joint_position", "base_height", "base_orientation"]  # the time-variant terms
+        # the time-variant terms
+        task_window_terms = ["stand_joint_position", "base_height", "base_orientation", "joint_stillness"]
         # terms paid in proportion to the base's uprightness max(0, -g_z): a robot lying on its side with its
         # legs in the stance earns nothing from them (Playground's Go1Getup gates its posture terms likewise)
         upright_gated_terms: list[str] = []
@@ -119,6 +120,12 @@ class AlmaRecoverCfg(BaseConfig):
         # the stance pose 0.3 of the joint term instead of 0.9 (its legs are right, its body is not).
         sigma_base_height = 0.04  # m^2
         sigma_joint_pos = 0.1  # rad^2, on the mean squared joint error
+        # Not a term of the paper: the success test holds every joint below 0.01 rad/s, which the quadratic
+        # joint_velocity penalty prices at nothing next to the task terms. 1 (rad/s)^2 pays 0.78 at 0.5 rad/s,
+        # about the speeds of a standing robot under an action std of 0.3, and 0.14 at the 1.4 rad/s of the
+        # wrist's period-two chatter that fails most standing robots of some checkpoints; paid only with the
+        # base above the success height
+        sigma_joint_vel = 1.0  # (rad/s)^2, per joint
         # Every term is multiplied by this: returns of O(10), as the paper's Table II (12.9), which a critic
         # reaches in a few iterations; at 1 the returns of 50-2,000 leave it far behind its targets.
         return_scale = 0.01
@@ -130,6 +137,7 @@ class AlmaRecoverCfg(BaseConfig):
             stand_joint_position = 350.0
             base_height = 600.0
             base_orientation = 120.0
+            joint_stillness = 0.0  # off: a probe from armclear_fresh's model_4400 (in_training/armclear_fresh_still/)
             body_collision = -0.2
             momentum_change = -5e-3
             body_yank = -5e-2

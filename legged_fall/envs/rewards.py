@@ -87,6 +87,14 @@ class RecoveryRewards:
     def _reward_base_orientation(self) -> torch.Tensor:
         return -self.env.projected_gravity[:, 2]  # -g_b . e_z: +1 upright, -1 upside-down
 
+    def _reward_joint_stillness(self) -> torch.Tensor:
+        # bounded, unlike the joint_velocity penalty, so a wrist chattering at 1.4 rad/s costs a share of the
+        # task reward instead of 1e-5 of it; per joint, so each joint that comes to rest earns its part; only
+        # with the base above the success height, so a robot lying still earns nothing
+        env = self.env
+        still = torch.exp(-env.joint_vel.square() / self.cfg.sigma_joint_vel).mean(dim=-1)
+        return still * (env.base_height > env.cfg.success.min_base_height)
+
     # -- time-invariant damage terms over the set B ----------------------------------------------
     def _reward_body_collision(self) -> torch.Tensor:
         return torch.sum(self.env.damage.contact_impulse.square().sum(-1), dim=-1)
