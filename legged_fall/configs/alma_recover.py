@@ -137,7 +137,10 @@ class AlmaRecoverCfg(BaseConfig):
             stand_joint_position = 350.0
             base_height = 600.0
             base_orientation = 120.0
-            joint_stillness = 0.0  # off: a probe from armclear_fresh's model_4400 (in_training/armclear_fresh_still/)
+            # off: at 600 beside the std cap at 0.3, from armclear_fresh's 4400 on the model without the arm-base
+            # contact, 0.840 on 512 falls over 4500-4800 against the cap alone's 0.822, within the checkpoints'
+            # swing (in_training/armclear_fresh_still/)
+            joint_stillness = 0.0
             body_collision = -0.2
             momentum_change = -5e-3
             body_yank = -5e-2
