@@ -33,9 +33,9 @@ class RecoveryRewards:
         unknown = sorted(set(gated) - set(scales))
         if unknown:
             raise ValueError(f"rewards.upright_gated_terms {unknown} have no scale in rewards.scales: {sorted(scales)}")
-        self.window_terms = frozenset(self.cfg.task_window_terms)
-        self.gated_terms = frozenset(gated)
         self.scales = {name: scale * env.dt * self.cfg.return_scale for name, scale in scales.items() if scale != 0}
+        self.window_terms = frozenset(self.cfg.task_window_terms) & self.scales.keys()  # the active ones
+        self.gated_terms = frozenset(gated)
         self.terms = {name: getattr(self, f"_reward_{name}") for name in self.scales}
         self.task_window_steps = int(round(self.cfg.task_window_s / env.dt))
         self.episode_sums = {name: torch.zeros(env.num_envs, device=env.device) for name in self.scales}
