@@ -67,6 +67,24 @@ def test_default_stance_held_by_pd_stays_up(model):
     assert min(heights[200:]) > 0.5 and max(heights[200:]) < 0.6
 
 
+def test_hfe_and_kfe_stop_at_three_pi(model):
+    """A limp leg joint thrown past the facts sheet's +-3 pi stops there (falls wound knees to 6 pi without it)."""
+    for name in (n for n in alma.JOINT_NAMES if n.endswith(("HFE", "KFE"))):
+        assert tuple(model.jnt_range[model.joint(name).id]) == pytest.approx((-3 * np.pi, 3 * np.pi), abs=1e-4)
+    sim = BatchedSim(1, nthread=1, model=model)
+    qpos = _stand_state(model, height=2.0)
+    col = 7 + alma.JOINT_NAMES.index("LH_KFE")
+    qpos[0, col] = 3 * np.pi - 0.3
+    qvel = torch.zeros(1, model.nv, dtype=torch.float64)
+    qvel[0, col - 1] = 10.0  # rad/s toward the stop
+    sim.reset(qpos=qpos, qvel=qvel)
+    peak = 0.0
+    for _ in range(40):  # 0.2 s, in the air
+        sim.step(torch.zeros(1, 18))
+        peak = max(peak, float(sim.state.joint_pos[0, col - 7]))
+    assert 3 * np.pi - 0.05 < peak < 3 * np.pi + 0.05
+
+
 def test_limp_robot_collapses_and_rests_on_the_floor(model):
     sim = BatchedSim(1, nthread=1, model=model)
     sim.reset(qpos=_stand_state(model))

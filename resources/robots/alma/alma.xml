@@ -12,7 +12,8 @@
     series spring most rotor inertia is decoupled) and 0.03 kg m^2 on the arm joints. The arm
     value also keeps an explicit 200 Hz joint PD (Kd 5) stable on the 0.1 kg wrist link, whose
     own inertia about its axis is 1e-4 kg m^2.
-  - HFE and KFE carry no joint limit (+-3 pi mechanically): a limit that never binds only costs.
+  - HFE and KFE stop at +-3 pi, the facts sheet's mechanical range: limp legs thrown in a fall wound
+    knees past it in 24 of 512 falls (to 19 rad) without the stop.
 
   Collision geometry: primitives that follow the real envelope (base box with rounded sides,
   end faces to x = +-0.525, lidar bump to z = 0.19, HAA/HFE/KFE drive cylinders r 0.05 x 0.14,
@@ -57,7 +58,7 @@
       <joint axis="1 0 0" armature="0.01"/>
     </default>
     <default class="hfe_kfe">
-      <joint axis="0 1 0" armature="0.01" limited="false"/>
+      <joint axis="0 1 0" armature="0.01" range="-9.42478 9.42478"/>
     </default>
     <default class="leg_motor">
       <motor gear="1" ctrlrange="-80 80"/>
