@@ -6,7 +6,8 @@ horizon (the step after it resets the envs):
 (b) for the standing-but-moving episodes, the joint that moves fastest and its speed, and when the base rose above
     rise_height for good, against the successes';
 (c) the share of the standing episodes that meets the success test at a few times before the horizon;
-(d) for the episodes not standing, how long the actuators stayed off, against all episodes.
+(d) for the episodes not standing, how long the actuators stayed off, against all episodes, and how many end with a
+    joint wound more than pi from its default (the drive's target reaches only action_scale * clip_actions from it).
 
     python -m benchmarks.failure_modes [--checkpoint resources/policies/alma_recover/model.pt] [--episodes 512]
         [--seed 7] [--rise_height 0.45]
@@ -23,17 +24,20 @@ from legged_fall.evaluation.controllers import PolicyController
 
 
 class StateLog:
-    """Base height, joint speeds and the task's success criterion (env.success) of every env after each policy step."""
+    """Base height, joint speeds and the task's success criterion (env.success) of every env after each policy step,
+    and each joint's distance from its default at the last step logged."""
 
     def __init__(self) -> None:
         self.height: list[np.ndarray] = []
         self.speed: list[np.ndarray] = []
         self.success: list[np.ndarray] = []
+        self.offset: np.ndarray | None = None
 
     def __call__(self, env) -> None:
         self.height.append(env.base_height.cpu().numpy().copy())
         self.speed.append(env.joint_vel.abs().cpu().numpy().copy())
         self.success.append(env.success().cpu().numpy().copy())
+        self.offset = (env.joint_pos - env.default_joint_pos).abs().cpu().numpy()
 
     def arrays(self) -> tuple[np.ndarray, ...]:
         """(envs, steps) base height in m, (envs, steps, joints) joint speed in rad/s, (envs, steps) success."""
@@ -76,6 +80,9 @@ def main(argv: list[str] | None = None) -> None:
     print(f"\nstanding at the horizon, the share meeting the success test {shares}")
     print(f"\nnot standing ({down.sum()}): actuators off for (s, p10 / p50 / p90) {percentiles(disabled_s[down])}, "
           f"all falls {percentiles(disabled_s)}; final base height (m) {percentiles(height[down, -1])}")
+    wound = (log.offset > np.pi).any(axis=1)
+    print(f"  ending with a joint wound more than pi from its default: {wound[down].sum()} of {down.sum()} not "
+          f"standing, {wound[standing].sum()} of {standing.sum()} standing")
 
 
 if __name__ == "__main__":
