@@ -24,20 +24,17 @@ from legged_fall.evaluation.controllers import PolicyController
 
 
 class StateLog:
-    """Base height, joint speeds and the task's success criterion (env.success) of every env after each policy step,
-    and each joint's distance from its default at the last step logged."""
+    """Base height, joint speeds and the task's success criterion (env.success) of every env after each policy step."""
 
     def __init__(self) -> None:
         self.height: list[np.ndarray] = []
         self.speed: list[np.ndarray] = []
         self.success: list[np.ndarray] = []
-        self.offset: np.ndarray | None = None
 
     def __call__(self, env) -> None:
         self.height.append(env.base_height.cpu().numpy().copy())
         self.speed.append(env.joint_vel.abs().cpu().numpy().copy())
         self.success.append(env.success().cpu().numpy().copy())
-        self.offset = (env.joint_pos - env.default_joint_pos).abs().cpu().numpy()
 
     def arrays(self) -> tuple[np.ndarray, ...]:
         """(envs, steps) base height in m, (envs, steps, joints) joint speed in rad/s, (envs, steps) success."""
@@ -80,7 +77,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"\nstanding at the horizon, the share meeting the success test {shares}")
     print(f"\nnot standing ({down.sum()}): actuators off for (s, p10 / p50 / p90) {percentiles(disabled_s[down])}, "
           f"all falls {percentiles(disabled_s)}; final base height (m) {percentiles(height[down, -1])}")
-    wound = (log.offset > np.pi).any(axis=1)
+    # episode_peaks stops one step before the horizon's reset, so env holds the final states
+    wound = ((env.joint_pos - env.default_joint_pos).abs() > np.pi).any(dim=1).cpu().numpy()
     print(f"  ending with a joint wound more than pi from its default: {wound[down].sum()} of {down.sum()} not "
           f"standing, {wound[standing].sum()} of {standing.sum()} standing")
 

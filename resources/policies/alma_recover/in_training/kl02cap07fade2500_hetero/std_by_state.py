@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from legged_fall.evaluation.controllers import PolicyController
-from legged_fall.evaluation.run import start_falls
+from legged_fall.evaluation.run import control_steps, start_falls
 from legged_fall.playback import load_policy
 
 
@@ -20,11 +20,11 @@ def main(checkpoint: str, falls: int = 256, seed: int = 7) -> None:
     height, std = [], []
     with torch.inference_mode():
         obs = start_falls(env, controller, seed)
-        for _ in range(env.max_episode_length - 1):  # the last step would reset the envs
-            actor(obs, stochastic_output=True)
+        # the last step would reset the envs
+        for _ in control_steps(env, controller, obs, env.max_episode_length - 1):
+            actor(env.get_observations(), stochastic_output=True)
             std.append(actor.output_std.mean(-1).numpy().copy())
             height.append(env.base_height.numpy().copy())
-            obs, *_ = env.step(controller.act(env, obs))
     height, std = np.stack(height), np.stack(std)
     last_second = np.arange(len(height))[:, None] >= len(height) - round(1.0 / env.dt)
     groups = {"base below 0.4 m": height < 0.4, "base 0.4-0.5 m": (height >= 0.4) & (height <= 0.5),
