@@ -7,6 +7,10 @@ import math
 from legged_fall.configs.base_config import BaseConfig
 from resources.robots import alma
 
+# env fields added with a default that changes what an older checkpoint did, and the value it was trained with:
+# a checkpoint's env config that lacks one of them is replayed and evaluated with that value
+BEFORE_FIELD_EXISTED = {"control.turning_joints": []}
+
 
 class AlmaRecoverCfg(BaseConfig):
     """Environment config of the recovery task; other tasks subclass it and override fields."""
@@ -52,6 +56,11 @@ class AlmaRecoverCfg(BaseConfig):
         action_scale = 0.5
         clip_actions = 10.0
         actuated_joints = "all"  # "legs": the policy drives the legs, the arm is held at its tucked default
+        # joints (regular expressions) whose target and observed angle are taken about the whole turn of the
+        # default nearest them (legged_fall/envs/joint_turns.py); a turn switches pi + turn_hysteresis away.
+        # The hips' and knees' flexion turns freely to the +-3 pi stops: a leg wound a turn is the same leg
+        turning_joints = [".*_HFE", ".*_KFE"]
+        turn_hysteresis = 0.5  # rad
 
     class actuators:
         """Drive models per joint group (legged_fall/actuators): "ideal_pd", "actuator_net", "sea",

@@ -11,6 +11,7 @@ from legged_fall.actuators import JointActuators, make_actuator
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
 from legged_fall.envs.curriculum import FadingCurriculum
 from legged_fall.envs.damage import DamageMeter
+from legged_fall.envs.joint_turns import JointTurns, match_joints
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
 from legged_fall.sim.batched import BatchedSim
@@ -46,6 +47,11 @@ class FallRecoveryEnv(VecEnv):
         self.joint_limits = torch.tensor(self.sim.model.jnt_range[1:], dtype=torch.float, device=self.device)
         unlimited = torch.tensor(self.sim.model.jnt_limited[1:] == 0, device=self.device)
         self.joint_limits[unlimited] = torch.tensor([-torch.pi, torch.pi], device=self.device)
+        stops = self.joint_limits.clone()
+        stops[unlimited] = torch.tensor([-torch.inf, torch.inf], device=self.device)
+        self.joint_turns = JointTurns(self.default_joint_pos, stops,
+                                      match_joints(cfg.control.turning_joints, self.robot.joint_names),
+                                      cfg.control.turn_hysteresis, self.num_envs)
         # the policy drives every joint, or one joint group with the others held at their default pose
         self.actuated = torch.arange(self.num_joints, device=self.device)
         groups = self.robot.joint_groups
@@ -117,6 +123,13 @@ class FallRecoveryEnv(VecEnv):
         self.projected_gravity = projected_gravity(self.base_quat)
         self.base_ang_vel = s.base_ang_vel.float()
         self.joint_acc = s.joint_acc.float()
+        self.joint_turns.update(self.joint_pos)
+
+    @property
+    def joint_reference(self) -> torch.Tensor:
+        """(N, J) the angles the actions and observed joint positions are taken about: the default stance, a whole
+        turn on for a wound turning joint (control.turning_joints)."""
+        return self.joint_turns.reference
 
     def _robot_weight(self) -> torch.Tensor:
         """(N,) weight of each env's robot with its randomised base mass (N)."""
@@ -164,7 +177,7 @@ class FallRecoveryEnv(VecEnv):
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         clip = self.cfg.control.clip_actions
         self.actions = torch.clamp(actions.to(self.device), -clip, clip)
-        target = self.default_joint_pos.repeat(self.num_envs, 1)
+        target = self.joint_reference.clone()
         target[:, self.actuated] += self.cfg.control.action_scale * self.actions
         self.joint_targets = target
         enabled = self.actuators_enabled.float().unsqueeze(-1)
@@ -239,6 +252,7 @@ class FallRecoveryEnv(VecEnv):
         self.last_actions[env_ids] = 0.0
         self.torques[env_ids] = 0.0
         self.actuators.reset(env_ids)
+        self.joint_turns.reset(env_ids)
         self._refresh_state()
         self.damage.reset(env_ids)
 
@@ -288,7 +302,7 @@ class FallRecoveryEnv(VecEnv):
 
     def actions_holding(self, joint_targets: torch.Tensor) -> torch.Tensor:
         """(N, num_actions) the actions whose joint targets q* are the given (N, J) joint positions."""
-        return (joint_targets - self.default_joint_pos)[:, self.actuated] / self.cfg.control.action_scale
+        return (joint_targets - self.joint_reference)[:, self.actuated] / self.cfg.control.action_scale
 
     def set_pd_gains(self, gains: dict[str, tuple[float, float]]) -> None:
         """Replace the joint PD gains (kp, kd) of the named drive groups (the freeze and damp baselines)."""

@@ -1,7 +1,8 @@
 """Observation groups of the fall-recovery envs, returned as one TensorDict for rsl_rl's obs_groups.
 
 policy            actor state with Gaussian noise: projected gravity, base angular velocity (base
-                  frame), joint positions relative to the default stance, joint velocities, last action
+                  frame), joint positions relative to the default stance (env.joint_reference: a turn on
+                  for a wound turning joint), joint velocities, last action
 state             the same terms without noise
 privileged        foot contacts, body contacts (set B), base linear velocity (base frame), base height
 mdp               time left in the episode, actuators-enabled flag, time left in the disabled phase
@@ -28,7 +29,7 @@ def state_terms(env: FallRecoveryEnv) -> dict[str, torch.Tensor]:
     return {
         "projected_gravity": env.projected_gravity,
         "base_ang_vel": env.base_ang_vel,
-        "joint_pos": env.joint_pos - env.default_joint_pos,
+        "joint_pos": env.joint_pos - env.joint_reference,
         "joint_vel": env.joint_vel,
         "actions": env.actions,
     }

@@ -77,7 +77,9 @@ class RecoveryRewards:
     # -- time-variant task terms ---------------------------------------------------------------
     def _reward_stand_joint_position(self) -> torch.Tensor:
         env = self.env
-        err = torch.sum((env.target_joint_pos - env.joint_pos) ** 2, dim=-1)
+        # about the same whole turn as the actions: a wound turning joint in the target pose is in the target pose
+        target = env.target_joint_pos + (env.joint_reference - env.default_joint_pos)
+        err = torch.sum((target - env.joint_pos) ** 2, dim=-1)
         return torch.exp(-err / (self.cfg.sigma_joint_pos * env.num_joints))
 
     def _reward_base_height(self) -> torch.Tensor:

@@ -9,7 +9,8 @@ partner's axis is +M a negates it), and check_joint_mirror() verifies them on ra
 
 Observation layout mirrored (legged_fall/envs/observations.py):
   policy, state     projected gravity (3, vector), base angular velocity (3, pseudo-vector),
-                    joint_pos - default (18), joint_vel (18), actions (env.num_actions)
+                    joint_pos - reference (18: the default, a turn on for a wound turning joint),
+                    joint_vel (18), actions (env.num_actions)
   privileged        foot contacts (4, LEGS order), body contacts (DAMAGE_BODIES order),
                     base linear velocity (3, vector), base height (1)
   mdp, episode_progress   unchanged
@@ -195,7 +196,7 @@ def layout(actuated: tuple[int, ...], device: str = "cpu") -> dict[str, SignedPe
     n = alma.NUM_JOINTS
     vec = [(i, s) for i, s in enumerate(VECTOR_SIGN)]
     state = vec + [(3 + i, s) for i, s in enumerate(PSEUDO_VECTOR_SIGN)]
-    for offset in (6, 6 + n):  # joint_pos - default, joint_vel
+    for offset in (6, 6 + n):  # joint_pos - reference, joint_vel
         state += [(offset + p, s) for p, s in zip(jm.perm, jm.sign)]
     state += [(STATE_HEAD + i, s) for i, s in action_pairs(actuated)]
     feet = name_permutation(alma.FOOT_GEOMS)
