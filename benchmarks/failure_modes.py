@@ -7,7 +7,8 @@ horizon (the step after it resets the envs):
     rise_height for good, against the successes';
 (c) the share of the standing episodes that meets the success test at a few times before the horizon;
 (d) for the episodes not standing, how long the actuators stayed off, against all episodes, and how many end with a
-    joint wound more than pi from its default (the drive's target reaches only action_scale * clip_actions from it).
+    joint wound more than pi from its default (without control.turning_joints the drive's target reaches only
+    action_scale * clip_actions from the default; with them a wound leg is driven about its own turn).
 
     python -m benchmarks.failure_modes [--checkpoint resources/policies/alma_recover/model.pt] [--episodes 512]
         [--seed 7] [--rise_height 0.45]
