@@ -30,8 +30,8 @@ class JointTurns:
     def __init__(self, default: torch.Tensor, limits: torch.Tensor, turning: torch.Tensor, hysteresis: float,
                  num_envs: int) -> None:
         if hysteresis < 0.0 or hysteresis >= math.pi:
-            raise ValueError(f"control.turn_hysteresis={hysteresis} must lie in [0, pi): beyond pi a joint could "
-                             "sit nearer another turn's reference than its own without switching")
+            raise ValueError(f"control.turn_hysteresis={hysteresis} must lie in [0, pi): at pi or more a joint "
+                             "could be a whole turn from its reference without switching")
         device = default.device
         self.default = default
         self.turning = turning.to(device)
