@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -12,7 +11,7 @@ import torch
 import legged_fall.tasks  # noqa: F401  (registers the tasks)
 from legged_fall import LOGS_DIR, ROOT_DIR
 from legged_fall.configs.alma_recover import BEFORE_FIELD_EXISTED
-from legged_fall.configs.base_config import BaseConfig, apply_overrides, set_field, update_from_dict
+from legged_fall.configs.base_config import BaseConfig, apply_overrides, missing_from, set_field, update_from_dict
 from legged_fall.registry import get_task, make_env
 from legged_fall.utils import runs
 from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
@@ -79,22 +78,12 @@ def env_cfg_from_checkpoint(task: str, infos: dict, overrides: list[str] | None 
     field the checkpoint predates takes the value it was trained with (BEFORE_FIELD_EXISTED), not today's default.
     """
     env_cfg = get_task(task).env_cfg_class()
-    for path, value in BEFORE_FIELD_EXISTED.items():
-        if not _has_path(infos["env_cfg"], path):
-            set_field(env_cfg, path, copy.deepcopy(value), root="env.")
+    for path, value in missing_from(infos["env_cfg"], BEFORE_FIELD_EXISTED).items():
+        set_field(env_cfg, path, value, root="env.")
     update_from_dict(env_cfg, infos["env_cfg"], root="env.")
     env_cfg.paper_task()
     apply_overrides({"env": env_cfg}, overrides or [])
     return env_cfg
-
-
-def _has_path(values: dict, path: str) -> bool:
-    """Whether the nested dict holds the dotted path."""
-    for part in path.split("."):
-        if not isinstance(values, dict) or part not in values:
-            return False
-        values = values[part]
-    return True
 
 
 def load_policy(task: str, path: Path, num_envs: int | None = None, device: str = "cpu",

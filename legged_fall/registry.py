@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass
+from typing import Any
 
-from legged_fall.configs.base_config import BaseConfig, apply_overrides
+from legged_fall.configs.base_config import BaseConfig, apply_overrides, set_field
 
 
 @dataclass(frozen=True)
@@ -41,10 +42,13 @@ def get_task(name: str) -> Task:
     return _TASKS[name]
 
 
-def make_cfgs(name: str, overrides: list[str] | None = None) -> tuple[BaseConfig, BaseConfig]:
-    """Fresh env and train configs of a task with the command-line overrides applied."""
+def make_cfgs(name: str, overrides: list[str] | None = None, env_fields: dict[str, Any] | None = None
+              ) -> tuple[BaseConfig, BaseConfig]:
+    """Fresh env and train configs of a task with env_fields (dotted path: value) and then the overrides applied."""
     task = get_task(name)
     env_cfg, train_cfg = task.env_cfg_class(), task.train_cfg_class()
+    for path, value in (env_fields or {}).items():
+        set_field(env_cfg, path, value, root="env.")
     apply_overrides({"env": env_cfg, "train": train_cfg}, overrides or [])
     return env_cfg, train_cfg
 

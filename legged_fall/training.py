@@ -13,17 +13,19 @@ import torch
 
 import legged_fall.tasks  # noqa: F401  (registers the tasks)
 from legged_fall import LOGS_DIR
-from legged_fall.configs.base_config import BaseConfig, save_yaml, to_dict
+from legged_fall.configs.alma_recover import BEFORE_FIELD_EXISTED
+from legged_fall.configs.base_config import BaseConfig, missing_from, save_yaml, to_dict
 from legged_fall.evaluation.controllers import PolicyController
 from legged_fall.evaluation.run import evaluate_controller
 from legged_fall.registry import make_cfgs, make_env
 from legged_fall.utils.runs import find_checkpoint, find_run, new_run_dir
+from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
 
 
-def resolve_cfgs(args: argparse.Namespace) -> tuple[BaseConfig, BaseConfig]:
-    """The task's configs with --override and the common flags applied (flags win)."""
-    env_cfg, train_cfg = make_cfgs(args.task, args.override)
+def resolve_cfgs(args: argparse.Namespace, env_fields: dict | None = None) -> tuple[BaseConfig, BaseConfig]:
+    """The task's configs with env_fields, then --override, then the common flags applied (flags win)."""
+    env_cfg, train_cfg = make_cfgs(args.task, args.override, env_fields)
     if args.num_envs is not None:
         env_cfg.env.num_envs = args.num_envs
     if args.seed is not None:
@@ -86,6 +88,9 @@ def train(args: argparse.Namespace) -> Path:
     if args.resume:  # find it before anything is built or written
         resume_from = (args.checkpoint if isinstance(args.checkpoint, Path)
                        else find_checkpoint(find_run(logs_root, experiment, args.load_run), args.checkpoint))
+        # a field the checkpoint predates trains on with the value it was trained with, unless --override sets it
+        trained = read_checkpoint(resume_from, expected_task=args.task)["infos"]["env_cfg"]
+        env_cfg, train_cfg = resolve_cfgs(args, missing_from(trained, BEFORE_FIELD_EXISTED))
     seed_everything(train_cfg.seed)
     env = make_env(args.task, env_cfg, device=args.device, seed=train_cfg.seed)
     run_dir = new_run_dir(logs_root, experiment, train_cfg.runner.run_name)

@@ -12,9 +12,11 @@ from legged_fall.configs.base_config import to_dict
 from legged_fall.envs.joint_turns import JointTurns, match_joints
 from legged_fall.envs.symmetry import joint_mirror
 from legged_fall.playback import env_cfg_from_checkpoint
+from legged_fall.scripts import train
 from resources.robots import alma
 from rsl_rl_ext.checkpoint import read_checkpoint
 from tests.test_env import make_env, place
+from tests.test_training import SHORT
 
 LEG_TURNS = [".*_HFE", ".*_KFE"]
 STOPS = torch.tensor([[-3 * math.pi, 3 * math.pi]] * alma.NUM_JOINTS)
@@ -100,3 +102,18 @@ def test_a_checkpoint_older_than_the_turns_replays_without_them_and_a_newer_one_
     newer = {"env_cfg": to_dict(AlmaRecoverCfg())}
     assert AlmaRecoverCfg.control.turning_joints == LEG_TURNS
     assert env_cfg_from_checkpoint("alma_recover", newer).control.turning_joints == LEG_TURNS
+
+
+def test_a_resumed_checkpoint_older_than_the_turns_trains_on_without_them_unless_an_override_sets_them(tmp_path):
+    args = ["--task=alma_recover", "--logs_dir", str(tmp_path), *[a for o in SHORT for a in ("--override", o)]]
+    old = tmp_path / "old.pt"
+    data = torch.load(f"{train.main([*args, '--max_iterations', '1'])}/model_0.pt", weights_only=False)
+    del data["infos"]["env_cfg"]["control"]["turning_joints"]  # as saved before the field existed
+    torch.save(data, old)
+
+    def resumed_turns(*extra: str) -> list[str]:
+        run = train.main([*args, "--max_iterations", "1", "--resume", "--checkpoint", str(old), *extra])
+        return read_checkpoint(f"{run}/model_1.pt")["infos"]["env_cfg"]["control"]["turning_joints"]
+
+    assert resumed_turns() == []
+    assert resumed_turns("--override", "env.control.turning_joints=['.*_KFE']") == [".*_KFE"]

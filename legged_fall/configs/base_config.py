@@ -145,6 +145,19 @@ def update_from_dict(cfg: object, values: dict[str, Any], root: str = "") -> Non
             set_field(cfg, key, value, root)
 
 
+def missing_from(saved: dict[str, Any], fields: dict[str, Any]) -> dict[str, Any]:
+    """The entries of fields (dotted path: value) whose path the saved nested dict lacks."""
+    def has(path: str) -> bool:
+        node: Any = saved
+        for part in path.split("."):
+            if not isinstance(node, dict) or part not in node:
+                return False
+            node = node[part]
+        return True
+
+    return {path: copy.deepcopy(value) for path, value in fields.items() if not has(path)}
+
+
 def apply_overrides(cfgs: dict[str, object], overrides: list[str]) -> None:
     """Apply 'env.rewards.scales.base_height=300'-style overrides; values are parsed as YAML."""
     for item in overrides:
