@@ -7,6 +7,7 @@ import copy
 import random
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -23,7 +24,8 @@ from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
 
 
-def resolve_cfgs(args: argparse.Namespace, env_fields: dict | None = None) -> tuple[BaseConfig, BaseConfig]:
+def resolve_cfgs(args: argparse.Namespace, env_fields: dict[str, Any] | None = None
+                 ) -> tuple[BaseConfig, BaseConfig]:
     """The task's configs with env_fields, then --override, then the common flags applied (flags win)."""
     env_cfg, train_cfg = make_cfgs(args.task, args.override, env_fields)
     if args.num_envs is not None:
