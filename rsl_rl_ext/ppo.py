@@ -43,6 +43,9 @@ class FallPPO(PPO):
     With action_std_cap ({"max": std, "from_iteration": i}), the action distribution's std is clamped to at most
     max from iteration i on; the runner tells it the iteration it resumes at.
 
+    With schedule "fixed", the actor trains at the config's learning_rate also after a resume; rsl-rl-lib would keep
+    the rate the checkpoint's optimiser saved (where an adaptive schedule may have left it).
+
     With mask_disabled_actions, the actions an env reports as without effect (extras["actuated"] == 0: the
     drives were off) get zero advantage, so they do not enter the policy loss; the critic still learns their values.
     """
@@ -52,6 +55,7 @@ class FallPPO(PPO):
     def __init__(self, *args, critic_learning_rate: float | None = None, mask_disabled_actions: bool = False,
                  action_std_cap: dict | None = None, **kwargs) -> None:
         super().__init__(*args, **kwargs)
+        self.config_learning_rate = self.learning_rate
         if self.symmetry is not None:
             self.symmetry = SharedForwardSymmetry(**kwargs["symmetry_cfg"])
         self.action_std_cap = action_std_cap
@@ -84,6 +88,16 @@ class FallPPO(PPO):
         distribution = self.actor.distribution
         distribution.std_range[1] = std_max
         distribution.log_std_range[1] = math.log(std_max)
+
+    def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
+        """Load as rsl-rl-lib does; a fixed schedule then sets the config's rate back on the actor."""
+        load_iteration = super().load(loaded_dict, load_cfg, strict)
+        if self.schedule == "fixed":
+            self.learning_rate = self.config_learning_rate
+            for group in self.optimizer.param_groups:
+                if group.get("fixed_lr") is None:
+                    group["lr"] = self.learning_rate
+        return load_iteration
 
     def update(self) -> dict[str, float]:
         losses = super().update()

@@ -64,6 +64,7 @@ class FallRunner(OnPolicyRunner):
         if "env_state" in infos:
             self.env.load_training_state(infos["env_state"])
         if "learning_rate" in infos:
-            self.alg.learning_rate = infos["learning_rate"]
+            if self.alg.schedule == "adaptive":  # a fixed schedule keeps its config's rate (FallPPO.load)
+                self.alg.learning_rate = infos["learning_rate"]
             torch.set_rng_state(infos["torch_rng_state"])
         return infos

@@ -147,6 +147,21 @@ def test_the_action_std_cap_holds_from_its_iteration_on_and_after_a_resume(tmp_p
     assert float(collected_std.max()) == pytest.approx(0.3)
 
 
+def test_a_fixed_schedule_resumes_at_the_configs_rate_not_the_checkpoints(tmp_path):
+    adaptive = _runner([*SHORT, "train.algorithm.desired_kl=1e-6"])  # every update cuts the actor's rate
+    adaptive.learn(2)
+    saved_rate = adaptive.alg.optimizer.param_groups[0]["lr"]
+    assert saved_rate < 1e-3 / 2
+    adaptive.save(str(tmp_path / "model_1.pt"))
+    fixed = _runner([*SHORT, "train.algorithm.schedule=fixed", "train.algorithm.learning_rate=2e-4"])
+    fixed.load(str(tmp_path / "model_1.pt"))
+    actor_group, critic_group = fixed.alg.optimizer.param_groups
+    assert fixed.alg.learning_rate == actor_group["lr"] == pytest.approx(2e-4)
+    assert critic_group["fixed_lr"] == pytest.approx(1e-3)
+    fixed.learn(1)
+    assert fixed.alg.optimizer.param_groups[0]["lr"] == pytest.approx(2e-4)
+
+
 def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(tmp_path):
     args = ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
             *[a for o in SHORT for a in ("--override", o)]]
