@@ -209,6 +209,15 @@ class AlmaRecoverCfg(BaseConfig):
             weight = 0.1
             terms = ["joint_velocity", "action_rate"]
 
+        class late_falls:
+            """A share of the training falls drawn with the actuators off from from_s to the range's end, held through
+            training (the paper's task, evaluations included, draws the range uniformly). The policy does not see
+            the time: only a fall that leaves little of the horizon pays for a fast stand-up, and most failures are
+            such falls (the shipped policy: success 0.80 with the actuators off 1.2-1.5 s, 1.0 below 0.3 s)."""
+
+            share = 0.0
+            from_s = 0.75
+
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
         friction_range = [0.5, 1.25]  # ground friction of every robot geom, per episode

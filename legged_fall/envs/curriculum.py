@@ -10,7 +10,8 @@ class FadingCurriculum:
 
     A fade switches its aids on at its start at their config values and takes them linearly to 0 at its end:
     the curriculum section itself from fade_start to steps, then each of FADE_SECTIONS from start to steps.
-    The light_penalties section holds the named reward terms at a share of their task scale until its step.
+    The light_penalties section holds the named reward terms at a share of their task scale until its step; the
+    late_falls section, held throughout, draws a share of the falls with the actuators off longer.
     steps = 0 turns every aid off (the paper's task).
     """
 
@@ -41,6 +42,14 @@ class FadingCurriculum:
         if self.cfg.steps <= 0 or light is None or name not in light.terms or self.steps >= light.until:
             return 1.0
         return float(light.weight)
+
+    def late_falls(self) -> tuple[float, float]:
+        """(share, from_s): the share of falls redrawn with the actuators off from from_s to the range's end; (0, 0)
+        in the paper's task."""
+        late = getattr(self.cfg, "late_falls", None)
+        if self.cfg.steps <= 0 or late is None:
+            return 0.0, 0.0
+        return float(late.share), float(late.from_s)
 
     def step(self) -> None:
         self.steps += 1

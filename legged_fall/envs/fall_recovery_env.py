@@ -15,7 +15,7 @@ from legged_fall.envs.joint_turns import JointTurns, match_joints
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
 from legged_fall.sim.batched import BatchedSim
-from legged_fall.utils.math import projected_gravity, quat_rotate
+from legged_fall.utils.math import projected_gravity, quat_rotate, uniform
 from resources.robots import get_robot
 from resources.robots.spec import RobotSpec
 
@@ -264,6 +264,12 @@ class FallRecoveryEnv(VecEnv):
         """
         falls = self.sample_falls(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
                                    self.dt, self.generator)
+        late_share, late_from_s = self.curriculum.late_falls()
+        if late_share > 0:
+            late = torch.rand(len(env_ids), generator=self.generator, device=self.device) < late_share
+            late_range = (late_from_s, self.cfg.init_state.actuators_disabled_s[1])
+            falls.disabled_steps[late] = torch.round(
+                uniform(late_range, int(late.sum()), self.generator, self.device) / self.dt).long()
         standing = torch.rand(len(env_ids), generator=self.generator, device=self.device) < \
             self.curriculum.value("standing_fraction")
         falls.stand(standing, self.default_joint_pos)
