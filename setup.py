@@ -13,7 +13,10 @@ setup(
         # torch: install the CPU build first (pip install torch==2.13.0) or a plain requirement pulls CUDA
         "torch>=2.3",
         "rsl-rl-lib>=5.0,<6",
-        "mujoco>=4.0",
+        # every committed figure was measured on 4.1.0; 4.2.0 resolves the contacts differently (the arm pressed on
+        # the robot no longer comes to rest in tests/test_closed_loop.py; the shipped policy's peak joint force on
+        # 512 falls moves from 10159 to 9693 N): a new version is adopted with its figures re-measured
+        "mujoco==4.1.0",
         "numpy",
         "pyyaml",
         "tensorboard",
