@@ -233,11 +233,12 @@ def test_assistance_pulls_the_base_up_with_a_share_of_the_weight_while_the_drive
 def test_late_falls_draw_their_share_with_the_actuators_off_longer_and_not_in_the_paper_task():
     late = dict(curriculum__steps=100, curriculum__standing_fraction=0.0, curriculum__late_falls__share=0.5,
                 curriculum__late_falls__from_s=1.2)
-    disabled_s = make_env(num_envs=64, **late).disabled_steps.float() * 0.01
+    env = make_env(num_envs=64, **late)
+    disabled_s = env.disabled_steps.float() * env.dt
     assert disabled_s.min() >= 0.04 - 1e-6 and disabled_s.max() <= 1.5 + 1e-6
     # uniform draws leave (1.5 - 1.2) / 1.46 = 0.21 of the falls at 1.2 s or more; the share adds half the rest
     assert 0.45 < float((disabled_s >= 1.2 - 1e-6).float().mean()) < 0.8
-    paper = make_env(num_envs=64, **{**late, "curriculum__steps": 0}).disabled_steps.float() * 0.01
+    paper = make_env(num_envs=64, **{**late, "curriculum__steps": 0}).disabled_steps.float() * env.dt
     assert float((paper >= 1.2 - 1e-6).float().mean()) < 0.4
 
 
