@@ -9,6 +9,7 @@ import torch
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
 from legged_fall.envs.curriculum import FadingCurriculum
 from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
+from legged_fall.envs.fall_replay import HardFallPool
 from legged_fall.envs.observations import compute_observations
 from resources.robots import alma
 
@@ -240,6 +241,61 @@ def test_late_falls_draw_their_share_with_the_actuators_off_longer_and_not_in_th
     assert 0.45 < float((disabled_s >= 1.2 - 1e-6).float().mean()) < 0.8
     paper = make_env(num_envs=64, **{**late, "curriculum__steps": 0}).disabled_steps.float() * env.dt
     assert float((paper >= 1.2 - 1e-6).float().mean()) < 0.4
+
+
+def test_hard_falls_pool_the_falls_risen_late_and_replay_their_share_but_not_in_the_paper_task():
+    hard = dict(curriculum__steps=10_000, curriculum__standing_fraction=0.0, curriculum__hard_falls__share=1.0,
+                curriculum__hard_falls__capacity=24, curriculum__hard_falls__rose_after_s=0.05,
+                env__episode_length_s=0.1, success__min_base_height=2.0)
+    env = make_env(num_envs=16, **hard)
+    env.disabled_steps[:] = 10  # the actuators off to the 10-step horizon; below 2 m the base counts as low throughout
+    first = env.fall_qpos.clone()
+    for _ in range(10):
+        env.step(torch.zeros(env.num_envs, env.num_actions))
+    assert env.hard_falls.size == 16
+    assert torch.equal(env.hard_falls.qpos[:16], first)
+    # full share, pool 16/24 full: about two thirds of the new falls are replayed, each one of the pooled falls
+    env.reset()
+    pooled = (env.fall_qpos[:, None] == first[None]).all(-1).any(-1)
+    assert 5 <= int(pooled.sum()) <= 15
+    # a fall risen before rose_after_s is not pooled, nor one whose episode the runner started part-way
+    env.hard_falls.size, env.hard_falls.next = 0, 0
+    env.steps_since_reset[:] = 10
+    env.last_low_step[:] = 4
+    env.last_low_step[:2] = 10
+    env.steps_since_reset[0] = 9
+    env._remember_hard_falls(torch.arange(env.num_envs))
+    assert env.hard_falls.size == 1 and torch.equal(env.hard_falls.qpos[0], env.fall_qpos[1])
+    # resume restores the pool
+    env.hard_falls.size, env.hard_falls.next = 0, 0
+    env.hard_falls.add(first, env.fall_qvel, env.disabled_steps)
+    resumed = make_env(num_envs=16, **hard)
+    resumed.load_training_state(env.training_state())
+    assert resumed.hard_falls.size == 16 and torch.equal(resumed.hard_falls.qpos[:16], first)
+    # the paper's task neither pools nor replays
+    paper = make_env(num_envs=16, **{**hard, "curriculum__steps": 0})
+    paper.hard_falls.add(first, env.fall_qvel, env.disabled_steps)
+    paper.reset()
+    assert not (paper.fall_qpos[:, None] == first[None]).all(-1).any()
+    paper.last_low_step[:] = 10
+    paper.steps_since_reset[:] = 10
+    paper._remember_hard_falls(torch.arange(16))
+    assert paper.hard_falls.size == 16
+
+
+def test_hard_fall_pool_keeps_the_newest_falls_and_resumes_where_its_ring_stood():
+    pool = HardFallPool(3, nq=2, nv=1, device=torch.device("cpu"))
+    for i in range(5):
+        pool.add(torch.full((1, 2), float(i)), torch.zeros(1, 1), torch.tensor([i]))
+    assert pool.size == 3 and sorted(pool.disabled_steps.tolist()) == [2, 3, 4]
+    resumed = HardFallPool(3, nq=2, nv=1, device=torch.device("cpu"))
+    resumed.load_state_dict(pool.state_dict())
+    for p in (pool, resumed):
+        p.add(torch.full((1, 2), 5.0), torch.zeros(1, 1), torch.tensor([5]))
+    assert torch.equal(resumed.disabled_steps, pool.disabled_steps)
+    assert sorted(pool.disabled_steps.tolist()) == [3, 4, 5]
+    with pytest.raises(ValueError, match="capacity"):
+        HardFallPool(2, nq=2, nv=1, device=torch.device("cpu")).load_state_dict(pool.state_dict())
 
 
 def test_righting_torque_turns_the_base_upright_and_vanishes_when_upright():

@@ -220,6 +220,17 @@ class AlmaRecoverCfg(BaseConfig):
             share = 0.0
             from_s = 0.75
 
+        class hard_falls:
+            """A share of the training falls replayed from a pool of earlier training falls whose base rose above the
+            success height for good only after rose_after_s, or never, held through training (the paper's task,
+            evaluations included, replays none). The shipped policy's failures are such falls: on 512 falls those
+            standing but still moving at the horizon rose at 4.5 s (p10-p90 3.4-5.1 s), the successes at 2.4 s
+            (1.5-3.4 s); uniform draws give them a few percent of the updates."""
+
+            share = 0.0
+            capacity = 1024  # falls; the oldest give way, so the pool follows the policy's current failures
+            rose_after_s = 3.5
+
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
         friction_range = [0.5, 1.25]  # ground friction of every robot geom, per episode

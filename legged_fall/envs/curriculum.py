@@ -11,7 +11,8 @@ class FadingCurriculum:
     A fade switches its aids on at its start at their config values and takes them linearly to 0 at its end:
     the curriculum section itself from fade_start to steps, then each of FADE_SECTIONS from start to steps.
     The light_penalties section holds the named reward terms at a share of their task scale until its step; the
-    late_falls section, held throughout, draws a share of the falls with the actuators off longer.
+    late_falls section, held throughout, draws a share of the falls with the actuators off longer; the hard_falls
+    section, held throughout, replays a share of the falls the policy rose from late.
     steps = 0 turns every aid off (the paper's task).
     """
 
@@ -50,6 +51,14 @@ class FadingCurriculum:
         if self.cfg.steps <= 0 or late is None:
             return 0.0, 0.0
         return float(late.share), float(late.from_s)
+
+    def hard_falls(self) -> tuple[float, float]:
+        """(share, rose_after_s): the share of falls replayed from the pool of falls whose base rose for good after
+        rose_after_s; (0, 0) in the paper's task."""
+        hard = getattr(self.cfg, "hard_falls", None)
+        if self.cfg.steps <= 0 or hard is None:
+            return 0.0, 0.0
+        return float(hard.share), float(hard.rose_after_s)
 
     def step(self) -> None:
         self.steps += 1

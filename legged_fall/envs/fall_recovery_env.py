@@ -11,6 +11,7 @@ from legged_fall.actuators import JointActuators, make_actuator
 from legged_fall.configs.alma_recover import AlmaRecoverCfg
 from legged_fall.envs.curriculum import FadingCurriculum
 from legged_fall.envs.damage import DamageMeter
+from legged_fall.envs.fall_replay import HardFallPool
 from legged_fall.envs.joint_turns import JointTurns, match_joints
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
@@ -106,6 +107,14 @@ class FallRecoveryEnv(VecEnv):
         self.robot_weight = self._robot_weight()
         self._assisting = False  # whether a pull is applied (set_base_force's value persists across steps)
         self.unstable_resets = 0
+        # each episode's initial fall, the last step its base was below the success height and the steps since its
+        # reset (the runner starts training at random episode lengths), for the hard-fall pool
+        self.fall_qpos = torch.zeros(n, 7 + self.num_joints, device=dev)
+        self.fall_qvel = torch.zeros(n, 6 + self.num_joints, device=dev)
+        self.last_low_step = torch.zeros(n, dtype=torch.long, device=dev)
+        self.steps_since_reset = torch.zeros(n, dtype=torch.long, device=dev)
+        self.hard_falls = HardFallPool(self.cfg.curriculum.hard_falls.capacity, 7 + self.num_joints,
+                                       6 + self.num_joints, dev)
         self._refresh_state()
 
     # -- state derived from the simulator ----------------------------------------------------------
@@ -195,6 +204,9 @@ class FallRecoveryEnv(VecEnv):
         self.damage.end_step()
         self.episode_length_buf += 1
         self.curriculum.step()
+        low = self.base_height < self.cfg.success.min_base_height
+        self.last_low_step[low] = self.episode_length_buf[low]
+        self.steps_since_reset += 1
 
         reward = self.rewards.compute()
         self.last_actions = self.actions.clone()
@@ -213,9 +225,25 @@ class FallRecoveryEnv(VecEnv):
                 "final_base_height": self.base_height[done_ids].clone(),
                 "final_gravity_z": self.projected_gravity[done_ids, 2].clone(),
             }
+            extras["log"].update(self._remember_hard_falls(done_ids[horizon[done_ids] & ~unstable[done_ids]]))
             self.reset_idx(done_ids)
         self.obs = compute_observations(self)
         return self.obs, reward, done.float(), extras
+
+    def _remember_hard_falls(self, ended_ids: torch.Tensor) -> dict:
+        """Put the falls of the episodes just ended at the horizon whose base rose for good only late, or never, into
+        the hard-fall pool (curriculum.hard_falls); returns their share and the pool's size for the log."""
+        share, rose_after_s = self.curriculum.hard_falls()
+        if share <= 0 or len(ended_ids) == 0:
+            return {}
+        whole = self.steps_since_reset[ended_ids] >= self.max_episode_length
+        hard = whole & (self.last_low_step[ended_ids] * self.dt > rose_after_s)
+        ids = ended_ids[hard]
+        self.hard_falls.add(self.fall_qpos[ids], self.fall_qvel[ids], self.disabled_steps[ids])
+        log = {"Curriculum/hard_fall_pool": torch.tensor(float(self.hard_falls.size))}
+        if whole.any():
+            log["Episode/hard_fall_share"] = hard[whole].float().mean()
+        return log
 
     def success(self) -> torch.Tensor:
         """(N,) whether each env meets the task's success criterion (success.criterion) now."""
@@ -247,6 +275,10 @@ class FallRecoveryEnv(VecEnv):
         falls = self._sample_falls(env_ids)
         self.sim.lift_above_ground(env_ids)
         self.disabled_steps[env_ids] = falls.disabled_steps
+        self.fall_qpos[env_ids] = falls.qpos
+        self.fall_qvel[env_ids] = falls.qvel
+        self.last_low_step[env_ids] = 0
+        self.steps_since_reset[env_ids] = 0
         self.episode_length_buf[env_ids] = 0
         self.actions[env_ids] = 0.0
         self.last_actions[env_ids] = 0.0
@@ -270,6 +302,9 @@ class FallRecoveryEnv(VecEnv):
             late_range = (late_from_s, self.cfg.init_state.actuators_disabled_s[1])
             falls.disabled_steps[late] = torch.round(
                 uniform(late_range, int(late.sum()), self.generator, self.device) / self.dt).long()
+        hard_share, _ = self.curriculum.hard_falls()
+        if hard_share > 0:
+            self.hard_falls.replay(falls, hard_share, self.generator)
         standing = torch.rand(len(env_ids), generator=self.generator, device=self.device) < \
             self.curriculum.value("standing_fraction")
         falls.stand(standing, self.default_joint_pos)
@@ -294,12 +329,15 @@ class FallRecoveryEnv(VecEnv):
         The episodes in flight are not part of it: a resumed run starts fresh falls in every env.
         """
         return {"curriculum": self.curriculum.state_dict(), "generator": self.generator.get_state(),
-                "randomization_generator": self.randomization.generator.get_state()}
+                "randomization_generator": self.randomization.generator.get_state(),
+                "hard_falls": self.hard_falls.state_dict()}
 
     def load_training_state(self, state: dict) -> None:
         self.curriculum.load_state_dict(state["curriculum"])
         self.generator.set_state(state["generator"])
         self.randomization.generator.set_state(state["randomization_generator"])
+        if "hard_falls" in state:  # checkpoints from before the pool start it empty
+            self.hard_falls.load_state_dict(state["hard_falls"])
 
     def reseed(self, seed: int) -> None:
         """Make the next reset draw the falls, drive parameters and model randomisation of `seed`."""
