@@ -7,7 +7,6 @@ import copy
 import random
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch
@@ -15,7 +14,14 @@ import torch
 import legged_fall.tasks  # noqa: F401  (registers the tasks)
 from legged_fall import LOGS_DIR
 from legged_fall.configs.alma_recover import BEFORE_FIELD_EXISTED
-from legged_fall.configs.base_config import BaseConfig, missing_from, save_yaml, to_dict
+from legged_fall.configs.base_config import (
+    BaseConfig,
+    apply_overrides,
+    missing_from,
+    save_yaml,
+    to_dict,
+    update_from_dict,
+)
 from legged_fall.evaluation.controllers import PolicyController
 from legged_fall.evaluation.run import evaluate_controller
 from legged_fall.registry import make_cfgs, make_env
@@ -24,10 +30,21 @@ from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
 
 
-def resolve_cfgs(args: argparse.Namespace, env_fields: dict[str, Any] | None = None
-                 ) -> tuple[BaseConfig, BaseConfig]:
-    """The task's configs with env_fields, then --override, then the common flags applied (flags win)."""
-    env_cfg, train_cfg = make_cfgs(args.task, args.override, env_fields)
+def resolve_cfgs(args: argparse.Namespace, trained: dict | None = None) -> tuple[BaseConfig, BaseConfig]:
+    """The task's configs, or those a checkpoint trained with (trained: its infos), then --override, then the common
+    flags (flags win).
+
+    A resume trains on with the checkpoint's configs, not today's defaults, so a default changed since (a new
+    field, a new value) does not silently change the run; a field the checkpoint predates takes the value it was
+    trained with (BEFORE_FIELD_EXISTED). --override changes either on purpose.
+    """
+    if trained is None:
+        env_cfg, train_cfg = make_cfgs(args.task, args.override)
+    else:
+        env_cfg, train_cfg = make_cfgs(args.task, env_fields=missing_from(trained["env_cfg"], BEFORE_FIELD_EXISTED))
+        update_from_dict(env_cfg, trained["env_cfg"], root="env.")
+        update_from_dict(train_cfg, train_sections(trained["train_cfg"], train_cfg), root="train.")
+        apply_overrides({"env": env_cfg, "train": train_cfg}, args.override or [])
     if args.num_envs is not None:
         env_cfg.env.num_envs = args.num_envs
     if args.seed is not None:
@@ -52,6 +69,15 @@ def rsl_rl_cfg(train_cfg: BaseConfig) -> dict:
     runner = cfg.pop("runner")
     cfg.pop("seed")
     return {**{k: v for k, v in runner.items() if k not in OWN_RUNNER_FIELDS}, **cfg}
+
+
+def train_sections(saved: dict, train_cfg: BaseConfig) -> dict:
+    """A checkpoint's rsl-rl-lib train dict (rsl_rl_cfg's output) back in the sections of train_cfg; the keys
+    rsl-rl-lib adds itself (multi_gpu) are dropped."""
+    fields = to_dict(train_cfg)
+    sections = {k: v for k, v in saved.items() if k in fields and k != "runner"}
+    sections["runner"] = {k: v for k, v in saved.items() if k in fields["runner"]}
+    return sections
 
 
 # seed of the fixed falls of the in-training evaluation (evaluate.py's default seed draws others)
@@ -90,9 +116,7 @@ def train(args: argparse.Namespace) -> Path:
     if args.resume:  # find it before anything is built or written
         resume_from = (args.checkpoint if isinstance(args.checkpoint, Path)
                        else find_checkpoint(find_run(logs_root, experiment, args.load_run), args.checkpoint))
-        # a field the checkpoint predates trains on with the value it was trained with, unless --override sets it
-        trained = read_checkpoint(resume_from, expected_task=args.task)["infos"]["env_cfg"]
-        env_cfg, train_cfg = resolve_cfgs(args, missing_from(trained, BEFORE_FIELD_EXISTED))
+        env_cfg, train_cfg = resolve_cfgs(args, read_checkpoint(resume_from, expected_task=args.task)["infos"])
     seed_everything(train_cfg.seed)
     env = make_env(args.task, env_cfg, device=args.device, seed=train_cfg.seed)
     run_dir = new_run_dir(logs_root, experiment, train_cfg.runner.run_name)

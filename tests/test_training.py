@@ -4,6 +4,7 @@ from pathlib import Path
 
 import pytest
 import torch
+import yaml
 from rsl_rl.extensions import Symmetry
 
 import legged_fall.tasks  # noqa: F401
@@ -182,6 +183,21 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     assert second["iter"] == uninterrupted["iter"] == 2
     assert second["infos"]["env_state"]["curriculum"] == uninterrupted["infos"]["env_state"]["curriculum"]
     assert second["infos"]["env_state"]["curriculum"]["steps"] == 3 * 20
+
+
+def test_a_resume_trains_on_with_the_checkpoints_configs_and_its_overrides_not_todays_defaults(tmp_path):
+    args = ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
+            *[a for o in SHORT for a in ("--override", o)]]
+    run = train.main([*args, "--max_iterations", "1", "--override", "env.control.turning_joints=[]",
+                      "--override", "train.algorithm.desired_kl=0.05"])
+    # resumed with SHORT alone: the turns stay off and the KL target stays, though today's defaults differ
+    resumed = train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "1", "--resume",
+                          "--load_run", run.split("/")[-1], "--override", "env.rewards.scales.base_height=123.0"])
+    env = yaml.safe_load(Path(resumed, "env.yaml").read_text())
+    train_cfg = yaml.safe_load(Path(resumed, "train.yaml").read_text())
+    assert env["control"]["turning_joints"] == [] and train_cfg["algorithm"]["desired_kl"] == 0.05
+    assert env["env"]["num_envs"] == 16 and train_cfg["runner"]["num_steps_per_env"] == 20
+    assert env["rewards"]["scales"]["base_height"] == 123.0  # an override on the resume changes the run on purpose
 
 
 def test_in_training_evaluation_scores_mean_actions_on_fixed_falls():
