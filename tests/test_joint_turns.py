@@ -96,9 +96,11 @@ def test_a_standing_robot_with_a_knee_wound_a_turn_holds_it_only_when_the_knee_t
 
 
 def test_a_checkpoint_older_than_the_turns_replays_without_them_and_a_newer_one_with_them():
-    shipped = read_checkpoint(ROOT_DIR / "resources/policies/alma_recover/model.pt", expected_task="alma_recover")
-    assert "turning_joints" not in shipped["infos"]["env_cfg"]["control"]  # trained before the field existed
-    assert env_cfg_from_checkpoint("alma_recover", shipped["infos"]).control.turning_joints == []
+    # the policy shipped until session 31, trained before the field existed
+    older = read_checkpoint(ROOT_DIR / "resources/policies/alma_recover/in_training/kl02cap07fade2500/model_3700.pt",
+                            expected_task="alma_recover")
+    assert "turning_joints" not in older["infos"]["env_cfg"]["control"]
+    assert env_cfg_from_checkpoint("alma_recover", older["infos"]).control.turning_joints == []
     newer = {"env_cfg": to_dict(AlmaRecoverCfg())}
     assert AlmaRecoverCfg.control.turning_joints == LEG_TURNS
     assert env_cfg_from_checkpoint("alma_recover", newer).control.turning_joints == LEG_TURNS
