@@ -213,9 +213,11 @@ class AlmaRecoverCfg(BaseConfig):
             """A share of the training falls drawn with the actuators off from from_s to the range's end, held through
             training (the paper's task, evaluations included, draws the range uniformly). The policy does not see
             the time: only a fall that leaves little of the horizon pays for a fast stand-up, and most failures are
-            such falls (the shipped policy on the 2560 falls: 0.855 with the actuators off 1.2-1.5 s, 0.989 below 0.3
-            s). Off: share 0.5 from 0.75 s, continuing the shipped run, reached 0.928 there, 0.003 over its control at
-            the one checkpoint both were scored at (in_training/shipped_fixedlr512_late05/)."""
+            such falls (the policy shipped before on the 2560 falls: 0.855 with the actuators off 1.2-1.5 s, 0.989
+            below 0.3 s). Off here: the shipped policy's lineage has it at share 0.5 from its 4100 (with
+            the hips' and knees' turns switched on there too), and reached 0.953 at 5500, but against its control it was
+            scored at one checkpoint only (0.910 against 0.907 at 4300; in_training/shipped_fixedlr512_late05/), and a
+            run from iteration 0 with it is not measured."""
 
             share = 0.0
             from_s = 0.75
