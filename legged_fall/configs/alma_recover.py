@@ -227,7 +227,9 @@ class AlmaRecoverCfg(BaseConfig):
             success height for good only after rose_after_s, or never, held through training (the paper's task,
             evaluations included, replays none). The shipped policy's failures are such falls: on 512 falls those
             standing but still moving at the horizon rose at 4.5 s (p10-p90 3.4-5.1 s), the successes at 2.4 s
-            (1.5-3.4 s); uniform draws give them a few percent of the updates."""
+            (1.5-3.4 s); uniform draws give them a few percent of the updates. Off: share 0.25 for 400 iterations from
+            the shipped lineage's 5100 scored 0.927 on the 2560 falls (mean of 5200-5500) against its control's 0.931
+            (in_training/late05_hard025/)."""
 
             share = 0.0
             capacity = 1024  # falls; the oldest give way, so the pool follows the policy's current failures
