@@ -10,9 +10,8 @@ import torch
 
 import legged_fall.tasks  # noqa: F401  (registers the tasks)
 from legged_fall import LOGS_DIR, ROOT_DIR
-from legged_fall.configs.alma_recover import BEFORE_FIELD_EXISTED
-from legged_fall.configs.base_config import BaseConfig, apply_overrides, missing_from, update_from_dict
-from legged_fall.registry import get_task, make_cfgs, make_env
+from legged_fall.configs.base_config import BaseConfig, apply_overrides
+from legged_fall.registry import get_task, make_cfgs_as_trained, make_env
 from legged_fall.utils import runs
 from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
 from rsl_rl_ext.runner import FallRunner
@@ -77,8 +76,7 @@ def env_cfg_from_checkpoint(task: str, infos: dict, overrides: list[str] | None 
     The curriculum is off (the paper's task, whatever the training's aids were) unless an override sets it. A
     field the checkpoint predates takes the value it was trained with (BEFORE_FIELD_EXISTED), not today's default.
     """
-    env_cfg, _ = make_cfgs(task, env_fields=missing_from(infos["env_cfg"], BEFORE_FIELD_EXISTED))
-    update_from_dict(env_cfg, infos["env_cfg"], root="env.")
+    env_cfg, _ = make_cfgs_as_trained(task, infos["env_cfg"])
     env_cfg.paper_task()
     apply_overrides({"env": env_cfg}, overrides or [])
     return env_cfg

@@ -6,7 +6,8 @@ import difflib
 from dataclasses import dataclass
 from typing import Any
 
-from legged_fall.configs.base_config import BaseConfig, apply_overrides, set_field
+from legged_fall.configs.alma_recover import BEFORE_FIELD_EXISTED
+from legged_fall.configs.base_config import BaseConfig, apply_overrides, missing_from, set_field, update_from_dict
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,14 @@ def make_cfgs(name: str, overrides: list[str] | None = None, env_fields: dict[st
     for path, value in (env_fields or {}).items():
         set_field(env_cfg, path, value, root="env.")
     apply_overrides({"env": env_cfg, "train": train_cfg}, overrides or [])
+    return env_cfg, train_cfg
+
+
+def make_cfgs_as_trained(name: str, saved_env_cfg: dict[str, Any]) -> tuple[BaseConfig, BaseConfig]:
+    """The task's configs with a checkpoint's saved env config on them; a field it predates takes the value it was
+    trained with (BEFORE_FIELD_EXISTED), not today's default."""
+    env_cfg, train_cfg = make_cfgs(name, env_fields=missing_from(saved_env_cfg, BEFORE_FIELD_EXISTED))
+    update_from_dict(env_cfg, saved_env_cfg, root="env.")
     return env_cfg, train_cfg
 
 

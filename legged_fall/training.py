@@ -13,18 +13,16 @@ import torch
 
 import legged_fall.tasks  # noqa: F401  (registers the tasks)
 from legged_fall import LOGS_DIR
-from legged_fall.configs.alma_recover import BEFORE_FIELD_EXISTED
 from legged_fall.configs.base_config import (
     BaseConfig,
     apply_overrides,
-    missing_from,
     save_yaml,
     to_dict,
     update_from_dict,
 )
 from legged_fall.evaluation.controllers import PolicyController
 from legged_fall.evaluation.run import evaluate_controller
-from legged_fall.registry import make_cfgs, make_env
+from legged_fall.registry import make_cfgs, make_cfgs_as_trained, make_env
 from legged_fall.utils.runs import find_checkpoint, find_run, new_run_dir
 from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
@@ -41,8 +39,7 @@ def resolve_cfgs(args: argparse.Namespace, trained: dict | None = None) -> tuple
     if trained is None:
         env_cfg, train_cfg = make_cfgs(args.task, args.override)
     else:
-        env_cfg, train_cfg = make_cfgs(args.task, env_fields=missing_from(trained["env_cfg"], BEFORE_FIELD_EXISTED))
-        update_from_dict(env_cfg, trained["env_cfg"], root="env.")
+        env_cfg, train_cfg = make_cfgs_as_trained(args.task, trained["env_cfg"])
         update_from_dict(train_cfg, train_sections(trained["train_cfg"], train_cfg), root="train.")
         apply_overrides({"env": env_cfg, "train": train_cfg}, args.override or [])
     if args.num_envs is not None:

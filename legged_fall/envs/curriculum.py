@@ -44,21 +44,13 @@ class FadingCurriculum:
             return 1.0
         return float(light.weight)
 
-    def late_falls(self) -> tuple[float, float]:
-        """(share, from_s): the share of falls redrawn with the actuators off from from_s to the range's end; (0, 0)
-        in the paper's task."""
-        late = getattr(self.cfg, "late_falls", None)
-        if self.cfg.steps <= 0 or late is None:
-            return 0.0, 0.0
-        return float(late.share), float(late.from_s)
-
-    def hard_falls(self) -> tuple[float, float]:
-        """(share, rose_after_s): the share of falls replayed from the pool of falls whose base rose for good after
-        rose_after_s; (0, 0) in the paper's task."""
-        hard = getattr(self.cfg, "hard_falls", None)
-        if self.cfg.steps <= 0 or hard is None:
-            return 0.0, 0.0
-        return float(hard.share), float(hard.rose_after_s)
+    def held(self, section: str, *fields: str) -> tuple[float, ...]:
+        """The fields of a section held through training (late_falls, hard_falls); zeros in the paper's task or
+        where the config has no such section."""
+        cfg = getattr(self.cfg, section, None)
+        if self.cfg.steps <= 0 or cfg is None:
+            return (0.0,) * len(fields)
+        return tuple(float(getattr(cfg, f)) for f in fields)
 
     def step(self) -> None:
         self.steps += 1

@@ -204,9 +204,10 @@ class FallRecoveryEnv(VecEnv):
         self.damage.end_step()
         self.episode_length_buf += 1
         self.curriculum.step()
-        low = self.base_height < self.cfg.success.min_base_height
-        self.last_low_step[low] = self.episode_length_buf[low]
-        self.steps_since_reset += 1
+        if self.curriculum.held("hard_falls", "share")[0] > 0:
+            low = self.base_height < self.cfg.success.min_base_height
+            self.last_low_step[low] = self.episode_length_buf[low]
+            self.steps_since_reset += 1
 
         reward = self.rewards.compute()
         self.last_actions = self.actions.clone()
@@ -233,7 +234,7 @@ class FallRecoveryEnv(VecEnv):
     def _remember_hard_falls(self, ended_ids: torch.Tensor) -> dict:
         """Put the falls of the episodes just ended at the horizon whose base rose for good only late, or never, into
         the hard-fall pool (curriculum.hard_falls); returns their share and the pool's size for the log."""
-        share, rose_after_s = self.curriculum.hard_falls()
+        share, rose_after_s = self.curriculum.held("hard_falls", "share", "rose_after_s")
         if share <= 0 or len(ended_ids) == 0:
             return {}
         whole = self.steps_since_reset[ended_ids] >= self.max_episode_length
@@ -296,13 +297,13 @@ class FallRecoveryEnv(VecEnv):
         """
         falls = self.sample_falls(self.cfg.init_state, len(env_ids), self.default_joint_pos, self.joint_limits,
                                    self.dt, self.generator)
-        late_share, late_from_s = self.curriculum.late_falls()
+        late_share, late_from_s = self.curriculum.held("late_falls", "share", "from_s")
         if late_share > 0:
             late = torch.rand(len(env_ids), generator=self.generator, device=self.device) < late_share
             late_range = (late_from_s, self.cfg.init_state.actuators_disabled_s[1])
             falls.disabled_steps[late] = torch.round(
                 uniform(late_range, int(late.sum()), self.generator, self.device) / self.dt).long()
-        hard_share, _ = self.curriculum.hard_falls()
+        hard_share, = self.curriculum.held("hard_falls", "share")
         if hard_share > 0:
             self.hard_falls.replay(falls, hard_share, self.generator)
         standing = torch.rand(len(env_ids), generator=self.generator, device=self.device) < \
