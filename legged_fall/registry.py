@@ -7,7 +7,14 @@ from dataclasses import dataclass
 from typing import Any
 
 from legged_fall.configs.alma_recover import BEFORE_FIELD_EXISTED
-from legged_fall.configs.base_config import BaseConfig, apply_overrides, missing_from, set_field, update_from_dict
+from legged_fall.configs.base_config import (
+    BaseConfig,
+    apply_overrides,
+    missing_from,
+    set_field,
+    to_dict,
+    update_from_dict,
+)
 
 
 @dataclass(frozen=True)
@@ -43,22 +50,42 @@ def get_task(name: str) -> Task:
     return _TASKS[name]
 
 
-def make_cfgs(name: str, overrides: list[str] | None = None, env_fields: dict[str, Any] | None = None
+def make_cfgs(name: str, overrides: list[str] | None = None, fields: dict[str, Any] | None = None
               ) -> tuple[BaseConfig, BaseConfig]:
-    """Fresh env and train configs of a task with env_fields (dotted path: value) and then the overrides applied."""
+    """Fresh env and train configs of a task with fields (dotted path from the env or train root: value) and then
+    the overrides applied."""
     task = get_task(name)
-    env_cfg, train_cfg = task.env_cfg_class(), task.train_cfg_class()
-    for path, value in (env_fields or {}).items():
-        set_field(env_cfg, path, value, root="env.")
-    apply_overrides({"env": env_cfg, "train": train_cfg}, overrides or [])
-    return env_cfg, train_cfg
+    cfgs = {"env": task.env_cfg_class(), "train": task.train_cfg_class()}
+    for path, value in (fields or {}).items():
+        root, _, rest = path.partition(".")
+        set_field(cfgs[root], rest, value, root=f"{root}.")
+    apply_overrides(cfgs, overrides or [])
+    return cfgs["env"], cfgs["train"]
 
 
-def make_cfgs_as_trained(name: str, saved_env_cfg: dict[str, Any]) -> tuple[BaseConfig, BaseConfig]:
-    """The task's configs with a checkpoint's saved env config on them; a field it predates takes the value it was
-    trained with (BEFORE_FIELD_EXISTED), not today's default."""
-    env_cfg, train_cfg = make_cfgs(name, env_fields=missing_from(saved_env_cfg, BEFORE_FIELD_EXISTED))
-    update_from_dict(env_cfg, saved_env_cfg, root="env.")
+def train_sections(saved: dict[str, Any], train_cfg: BaseConfig) -> dict[str, Any]:
+    """A checkpoint's rsl-rl-lib train dict (training.rsl_rl_cfg's output) back in the sections of train_cfg; the
+    keys rsl-rl-lib adds itself (multi_gpu) are dropped."""
+    known = to_dict(train_cfg)
+    sections = {k: v for k, v in saved.items() if k in known and k != "runner"}
+    sections["runner"] = {k: v for k, v in saved.items() if k in known["runner"]}
+    return sections
+
+
+def make_cfgs_as_trained(name: str, saved_env_cfg: dict[str, Any], saved_train_cfg: dict[str, Any] | None = None
+                         ) -> tuple[BaseConfig, BaseConfig]:
+    """The task's configs with a checkpoint's saved env config (and rsl-rl-lib train dict, when given) on them; a
+    field they predate takes the value it was trained with (BEFORE_FIELD_EXISTED), not today's default."""
+    task = get_task(name)
+    saved = {"env": saved_env_cfg}
+    if saved_train_cfg is not None:
+        saved["train"] = train_sections(saved_train_cfg, task.train_cfg_class())
+    before = {path: value for path, value in missing_from(saved, BEFORE_FIELD_EXISTED).items()
+              if path.partition(".")[0] in saved}
+    env_cfg, train_cfg = make_cfgs(name, fields=before)
+    update_from_dict(env_cfg, saved["env"], root="env.")
+    if "train" in saved:
+        update_from_dict(train_cfg, saved["train"], root="train.")
     return env_cfg, train_cfg
 
 

@@ -18,29 +18,32 @@ from legged_fall.configs.base_config import (
     apply_overrides,
     save_yaml,
     to_dict,
-    update_from_dict,
 )
 from legged_fall.evaluation.controllers import PolicyController
 from legged_fall.evaluation.run import evaluate_controller
 from legged_fall.registry import make_cfgs, make_cfgs_as_trained, make_env
+from legged_fall.stages import apply_stage, check_stages, segment_end, stage_after
 from legged_fall.utils.runs import find_checkpoint, find_run, new_run_dir
 from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
 
 
-def resolve_cfgs(args: argparse.Namespace, trained: dict | None = None) -> tuple[BaseConfig, BaseConfig]:
-    """The task's configs, or those a checkpoint trained with (trained: its infos), then --override, then the common
-    flags (flags win).
+def resolve_cfgs(args: argparse.Namespace, checkpoint: dict | None = None) -> tuple[BaseConfig, BaseConfig]:
+    """The task's configs, or those a checkpoint (read_checkpoint's dict) trained with and the stage that starts
+    after it, then --override, then the common flags (flags win).
 
     A resume trains on with the checkpoint's configs, not today's defaults, so a default changed since (a new
     field, a new value) does not silently change the run; a field the checkpoint predates takes the value it was
     trained with (BEFORE_FIELD_EXISTED). --override changes either on purpose.
     """
-    if trained is None:
+    if checkpoint is None:
         env_cfg, train_cfg = make_cfgs(args.task, args.override)
     else:
-        env_cfg, train_cfg = make_cfgs_as_trained(args.task, trained["env_cfg"])
-        update_from_dict(train_cfg, train_sections(trained["train_cfg"], train_cfg), root="train.")
+        infos = checkpoint["infos"]
+        env_cfg, train_cfg = make_cfgs_as_trained(args.task, infos["env_cfg"], infos["train_cfg"])
+        stage = stage_after(train_cfg, checkpoint["iter"])
+        if stage is not None:
+            apply_stage(env_cfg, train_cfg, stage)
         apply_overrides({"env": env_cfg, "train": train_cfg}, args.override or [])
     if args.num_envs is not None:
         env_cfg.env.num_envs = args.num_envs
@@ -66,15 +69,6 @@ def rsl_rl_cfg(train_cfg: BaseConfig) -> dict:
     runner = cfg.pop("runner")
     cfg.pop("seed")
     return {**{k: v for k, v in runner.items() if k not in OWN_RUNNER_FIELDS}, **cfg}
-
-
-def train_sections(saved: dict, train_cfg: BaseConfig) -> dict:
-    """A checkpoint's rsl-rl-lib train dict (rsl_rl_cfg's output) back in the sections of train_cfg; the keys
-    rsl-rl-lib adds itself (multi_gpu) are dropped."""
-    fields = to_dict(train_cfg)
-    sections = {k: v for k, v in saved.items() if k in fields and k != "runner"}
-    sections["runner"] = {k: v for k, v in saved.items() if k in fields["runner"]}
-    return sections
 
 
 # seed of the fixed falls of the in-training evaluation (evaluate.py's default seed draws others)
@@ -105,28 +99,50 @@ def seed_everything(seed: int) -> None:
 
 
 def train(args: argparse.Namespace) -> Path:
-    """Train the task; return the run folder (checkpoints, TensorBoard events, env.yaml, train.yaml)."""
+    """Train the task through its stages; return the run folder (checkpoints, TensorBoard events, env.yaml and
+    train.yaml, and env_after_<i>.yaml and train_after_<i>.yaml for a stage that starts after model_<i>.pt)."""
     logs_root = Path(args.logs_dir) if args.logs_dir else LOGS_DIR
     env_cfg, train_cfg = resolve_cfgs(args)
     experiment = train_cfg.runner.experiment_name
-    resume_from = None
+    resume_from, first = None, 0
     if args.resume:  # find it before anything is built or written
         resume_from = (args.checkpoint if isinstance(args.checkpoint, Path)
                        else find_checkpoint(find_run(logs_root, experiment, args.load_run), args.checkpoint))
-        env_cfg, train_cfg = resolve_cfgs(args, read_checkpoint(resume_from, expected_task=args.task)["infos"])
-    seed_everything(train_cfg.seed)
-    env = make_env(args.task, env_cfg, device=args.device, seed=train_cfg.seed)
+        checkpoint = read_checkpoint(resume_from, expected_task=args.task)
+        env_cfg, train_cfg = resolve_cfgs(args, checkpoint)
+        first = checkpoint["iter"] + 1
+    check_stages(env_cfg, train_cfg)
     run_dir = new_run_dir(logs_root, experiment, train_cfg.runner.run_name)
-    run_dir.mkdir(parents=True, exist_ok=False)
-    save_yaml(env_cfg, str(run_dir / "env.yaml"))
-    save_yaml(train_cfg, str(run_dir / "train.yaml"))
+    end = first + train_cfg.runner.max_iterations
+    config_suffix = ""
+    while True:
+        runner = start_process(args.task, env_cfg, train_cfg, run_dir, args.device, resume_from, config_suffix)
+        stop = segment_end(train_cfg, first, end)
+        runner.learn(stop - first, init_at_random_ep_len=True)
+        if stop == end:
+            return run_dir
+        # the next stage trains on from the checkpoint just written, exactly as a resume with its fields would
+        resume_from = run_dir / f"model_{stop - 1}.pt"
+        apply_stage(env_cfg, train_cfg, stage_after(train_cfg, stop - 1))
+        config_suffix, first = f"_after_{stop - 1}", stop
+        del runner  # its env's simulator before the next one's
+
+
+def start_process(task: str, env_cfg: BaseConfig, train_cfg: BaseConfig, run_dir: Path, device: str,
+                  resume_from: Path | None, config_suffix: str) -> FallRunner:
+    """Seed, build the env and the runner and load resume_from, as a fresh train.py process would; a stage
+    (config_suffix not "") goes on in its run's folder and writes its configs as env<suffix>.yaml and
+    train<suffix>.yaml."""
+    seed_everything(train_cfg.seed)
+    env = make_env(task, env_cfg, device=device, seed=train_cfg.seed)
+    run_dir.mkdir(parents=True, exist_ok=bool(config_suffix))  # after the env: a failed start leaves no folder
+    save_yaml(env_cfg, str(run_dir / f"env{config_suffix}.yaml"))
+    save_yaml(train_cfg, str(run_dir / f"train{config_suffix}.yaml"))
     episodes = train_cfg.runner.eval_episodes
-    evaluator = make_evaluator(args.task, env_cfg, episodes, args.device) if episodes > 0 else None
-    runner = FallRunner(env, rsl_rl_cfg(train_cfg), str(run_dir), args.device, args.task, to_dict(env_cfg),
-                        evaluator)
+    evaluator = make_evaluator(task, env_cfg, episodes, device) if episodes > 0 else None
+    runner = FallRunner(env, rsl_rl_cfg(train_cfg), str(run_dir), device, task, to_dict(env_cfg), evaluator)
     runner.add_git_repo_to_log(__file__)
     if resume_from is not None:
         print(f"resuming from {resume_from}")
         runner.load(str(resume_from))
-    runner.learn(train_cfg.runner.max_iterations, init_at_random_ep_len=True)
-    return run_dir
+    return runner

@@ -7,9 +7,9 @@ import math
 from legged_fall.configs.base_config import BaseConfig
 from resources.robots import alma
 
-# env fields added with a default that changes what an older checkpoint did, and the value it was trained with:
-# a checkpoint's env config that lacks one of them is replayed and evaluated with that value
-BEFORE_FIELD_EXISTED = {"control.turning_joints": []}
+# fields added with a default that changes what an older checkpoint did, and the value it was trained with (paths
+# from the env or train root): a checkpoint whose configs lack one is replayed, evaluated and resumed with that value
+BEFORE_FIELD_EXISTED = {"env.control.turning_joints": [], "train.runner.stages": []}
 
 
 class AlmaRecoverCfg(BaseConfig):
@@ -214,10 +214,10 @@ class AlmaRecoverCfg(BaseConfig):
             training (the paper's task, evaluations included, draws the range uniformly). The policy does not see
             the time: only a fall that leaves little of the horizon pays for a fast stand-up, and most failures are
             such falls (the policy shipped before on the 2560 falls: 0.855 with the actuators off 1.2-1.5 s, 0.989
-            below 0.3 s). Off here: the shipped policy's lineage has it at share 0.5 from its 4100 (with
-            the hips' and knees' turns switched on there too), and reached 0.953 at 5500, but against its control it was
-            scored at one checkpoint only (0.910 against 0.907 at 4300; in_training/shipped_fixedlr512_late05/), and a
-            run from iteration 0 with it is not measured."""
+            below 0.3 s). Off in the first stage: the recipe's last stage (train.runner.stages) sets share 0.5 from
+            4100, as the shipped policy's lineage had it (with the hips' and knees' turns switched on there too; 0.953
+            at 5500), though against its control it was scored at one checkpoint only (0.910 against 0.907 at 4300;
+            in_training/shipped_fixedlr512_late05/), and a run from iteration 0 with it is not measured."""
 
             share = 0.0
             from_s = 0.75
@@ -276,9 +276,19 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class runner:
         experiment_name = ""  # "": the task's name (logs/<task>/)
         run_name = ""
-        # the shipped policy is iteration 3700 of this recipe (seed 2); ~2.5 h on 2 quiet CPU cores (2.1-2.4 s an
-        # iteration), 3.8 h on a host with steal
-        max_iterations = 4000
+        # iterations 0-5500, the stages below included: the shipped policy is model_5500 of such a run (seed 2)
+        max_iterations = 5501
+        # The recipe after its first stage: after model_<after_iteration>.pt the run goes on from that checkpoint as
+        # a resume with these fields set would (dotted paths from the env or train root; they win over the flags
+        # and overrides the run started with). The shipped lineage (resources/policies/alma_recover/README.md):
+        # the first stage to 3700 (0.931 on the 2560 falls), the batch doubled and the actor's rate fixed (the
+        # adaptive one swung with its KL) to 4100, then half the training falls late (curriculum.late_falls) to 5500
+        # (0.953). Its first stage trained without the hips' and knees' whole turns, which came on at 4100.
+        stages = [
+            {"after_iteration": 3700, "set": {"env.env.num_envs": 512, "train.algorithm.schedule": "fixed",
+                                              "train.algorithm.learning_rate": 1e-4}},
+            {"after_iteration": 4100, "set": {"env.curriculum.late_falls.share": 0.5}},
+        ]
         num_steps_per_env = 48  # as the paper: 4096 envs x 48 steps per iteration on a GPU
         save_interval = 100
         # every checkpoint is scored on this many fixed falls with mean actions (Eval/ in TensorBoard); 0: off

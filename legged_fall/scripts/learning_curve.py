@@ -37,9 +37,6 @@ def read_curve(runs: list[Path]) -> list[dict[str, float]]:
         return before + (it - first + 1) * per_iteration
 
     for run in runs:
-        env_cfg = yaml.safe_load((run / "env.yaml").read_text())
-        train_cfg = yaml.safe_load((run / "train.yaml").read_text())
-        steps_per_iteration = env_cfg["env"]["num_envs"] * train_cfg["runner"]["num_steps_per_env"]
         files = sorted(run.glob("events.out.tfevents.*"))
         if not files:
             raise SystemExit(f"{run} has no TensorBoard events file")
@@ -53,6 +50,7 @@ def read_curve(runs: list[Path]) -> list[dict[str, float]]:
             # a process resumed from a checkpoint replaces what the earlier ones logged from its first iteration on
             # (a resume from an earlier checkpoint forks the training); its hours go on from the fork's
             first = min(e.step for e in events.Scalars("Perf/total_fps"))  # logged every iteration, by iteration
+            steps_per_iteration = env_steps_per_iteration(run, first)
             # (before commit 303628b a resume ran the checkpoint's iteration again: first is then that iteration)
             hours_before = max((row["hours"] for it, row in rows.items() if it <= first), default=0.0)
             rows = {it: row for it, row in rows.items() if it < first}
@@ -69,6 +67,16 @@ def read_curve(runs: list[Path]) -> list[dict[str, float]]:
     if not rows:
         raise SystemExit(f"{', '.join(map(str, runs))}: no Eval/success_rate (train.runner.eval_episodes > 0)")
     return [rows[it] for it in sorted(rows)]
+
+
+def env_steps_per_iteration(run: Path, first: int) -> int:
+    """Env steps per iteration of the process of run that began at iteration first: in the configs of the last stage
+    begun by then (env_after_<i>.yaml, train_after_<i>.yaml: from iteration i + 1 on), else in env.yaml, train.yaml."""
+    begun = [i for i in (int(p.stem.removeprefix("env_after_")) for p in run.glob("env_after_*.yaml")) if i < first]
+    suffix = f"_after_{max(begun)}" if begun else ""
+    env_cfg = yaml.safe_load((run / f"env{suffix}.yaml").read_text())
+    train_cfg = yaml.safe_load((run / f"train{suffix}.yaml").read_text())
+    return env_cfg["env"]["num_envs"] * train_cfg["runner"]["num_steps_per_env"]
 
 
 def plot(rows: list[dict[str, float]], path: Path, title: str) -> None:
