@@ -241,6 +241,10 @@ def test_late_falls_draw_their_share_with_the_actuators_off_longer_and_not_in_th
     assert 0.45 < float((disabled_s >= 1.2 - 1e-6).float().mean()) < 0.8
     paper = make_env(num_envs=64, **{**late, "curriculum__steps": 0}).disabled_steps.float() * env.dt
     assert float((paper >= 1.2 - 1e-6).float().mean()) < 0.4
+    # a late fall stays within the task's own range: self-righting's actuators are off for 2 s in every fall
+    fixed = make_env(num_envs=16, **{**late, "curriculum__late_falls__share": 1.0,
+                                     "init_state__actuators_disabled_s": [2.0, 2.0]})
+    assert torch.all(fixed.disabled_steps == round(2.0 / env.dt))
 
 
 def test_hard_falls_pool_the_falls_risen_late_and_replay_their_share_but_not_in_the_paper_task():

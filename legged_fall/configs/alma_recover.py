@@ -276,7 +276,8 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class runner:
         experiment_name = ""  # "": the task's name (logs/<task>/)
         run_name = ""
-        # iterations 0-5500, the stages below included: the shipped policy is model_5500 of such a run (seed 2)
+        # iterations 0-5500 with the stages below; the shipped policy is model_5500 of the lineage they repeat (seed
+        # 2). On a resume, --max_iterations counts the iterations still to run (rsl_rl's)
         max_iterations = 5501
         # The recipe after its first stage: after model_<after_iteration>.pt the run goes on from that checkpoint as
         # a resume with these fields set would (dotted paths from the env or train root; they win over the flags

@@ -300,7 +300,8 @@ class FallRecoveryEnv(VecEnv):
         late_share, late_from_s = self.curriculum.held("late_falls", "share", "from_s")
         if late_share > 0:
             late = torch.rand(len(env_ids), generator=self.generator, device=self.device) < late_share
-            late_range = (late_from_s, self.cfg.init_state.actuators_disabled_s[1])
+            low, high = self.cfg.init_state.actuators_disabled_s
+            late_range = (min(max(late_from_s, low), high), high)  # within the task's range (self-righting's 2-2 s)
             falls.disabled_steps[late] = torch.round(
                 uniform(late_range, int(late.sum()), self.generator, self.device) / self.dt).long()
         hard_share, = self.curriculum.held("hard_falls", "share")
