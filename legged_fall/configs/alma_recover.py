@@ -282,9 +282,9 @@ class AlmaRecoverTrainCfg(BaseConfig):
         # The recipe after its first stage: after model_<after_iteration>.pt the run goes on from that checkpoint as
         # a resume with these fields set would (dotted paths from the env or train root; they win over the flags
         # and overrides the run started with). The shipped lineage (resources/policies/alma_recover/README.md):
-        # the first stage to 3700 (0.931 on the 2560 falls), the batch doubled and the actor's rate fixed (the
-        # adaptive one swung with its KL) to 4100, then half the training falls late (curriculum.late_falls) to 5500
-        # (0.953). Its first stage trained without the hips' and knees' whole turns, which came on at 4100.
+        # the first stage to 3700 (0.931 on the 2560 falls), the batch doubled and the actor's rate fixed at 1e-4 to
+        # 4100, then half the training falls late (curriculum.late_falls) to 5500 (0.953). Its first stage trained
+        # without the hips' and knees' whole turns, which came on at 4100.
         stages = [
             {"after_iteration": 3700, "set": {"env.env.num_envs": 512, "train.algorithm.schedule": "fixed",
                                               "train.algorithm.learning_rate": 1e-4}},
