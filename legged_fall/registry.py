@@ -11,7 +11,7 @@ from legged_fall.configs.base_config import (
     BaseConfig,
     apply_overrides,
     missing_from,
-    set_field,
+    set_fields,
     to_dict,
     update_from_dict,
 )
@@ -56,9 +56,7 @@ def make_cfgs(name: str, overrides: list[str] | None = None, fields: dict[str, A
     the overrides applied."""
     task = get_task(name)
     cfgs = {"env": task.env_cfg_class(), "train": task.train_cfg_class()}
-    for path, value in (fields or {}).items():
-        root, _, rest = path.partition(".")
-        set_field(cfgs[root], rest, value, root=f"{root}.")
+    set_fields(cfgs, fields or {})
     apply_overrides(cfgs, overrides or [])
     return cfgs["env"], cfgs["train"]
 

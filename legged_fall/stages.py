@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import copy
 
-from legged_fall.configs.base_config import BaseConfig, ConfigKeyError, set_field
+from legged_fall.configs.base_config import BaseConfig, ConfigKeyError, set_fields
 
 # the run's length is fixed when it starts, and a stage cannot re-plan the stages
 NOT_SET_BY_A_STAGE = ("train.runner.max_iterations", "train.runner.stages")
@@ -12,14 +12,10 @@ NOT_SET_BY_A_STAGE = ("train.runner.max_iterations", "train.runner.stages")
 
 def apply_stage(env_cfg: BaseConfig, train_cfg: BaseConfig, stage: dict) -> None:
     """Set a stage's fields (dotted paths from the env or train root) on the configs."""
-    cfgs = {"env": env_cfg, "train": train_cfg}
-    for path, value in stage["set"].items():
-        root, _, rest = path.partition(".")
-        if root not in cfgs or not rest:
-            raise ConfigKeyError(f"'{path}' must start with env. or train., e.g. env.curriculum.late_falls.share")
-        if path in NOT_SET_BY_A_STAGE:
-            raise ConfigKeyError(f"'{path}' cannot be set by a stage: {', '.join(NOT_SET_BY_A_STAGE)} are the run's")
-        set_field(cfgs[root], rest, copy.deepcopy(value), root=f"{root}.")
+    barred = sorted(set(stage["set"]) & set(NOT_SET_BY_A_STAGE))
+    if barred:
+        raise ConfigKeyError(f"{barred} cannot be set by a stage: {', '.join(NOT_SET_BY_A_STAGE)} are the run's")
+    set_fields({"env": env_cfg, "train": train_cfg}, stage["set"])
 
 
 def check_stages(env_cfg: BaseConfig, train_cfg: BaseConfig) -> None:

@@ -158,6 +158,16 @@ def missing_from(saved: dict[str, Any], fields: dict[str, Any]) -> dict[str, Any
     return {path: copy.deepcopy(value) for path, value in fields.items() if not has(path)}
 
 
+def set_fields(cfgs: dict[str, object], fields: dict[str, Any]) -> None:
+    """Set fields given as dotted paths from a root of cfgs ('env.rewards.scales.base_height': 300)."""
+    for path, value in fields.items():
+        root, _, rest = path.partition(".")
+        if root not in cfgs or not rest:
+            raise ConfigKeyError(f"'{path}' must start with one of {sorted(cfgs)} followed by a field, e.g. "
+                                 f"env.rewards.scales.base_height")
+        set_field(cfgs[root], rest, copy.deepcopy(value), root=f"{root}.")
+
+
 def apply_overrides(cfgs: dict[str, object], overrides: list[str]) -> None:
     """Apply 'env.rewards.scales.base_height=300'-style overrides; values are parsed as YAML."""
     for item in overrides:
@@ -170,7 +180,7 @@ def apply_overrides(cfgs: dict[str, object], overrides: list[str]) -> None:
                 f"override '{item}' must start with one of {sorted(cfgs)} followed by a field, e.g. "
                 f"env.rewards.scales.base_height=300"
             )
-        set_field(cfgs[root], rest, parse_override_value(raw), root=f"{root}.")
+        set_fields(cfgs, {path.strip(): parse_override_value(raw)})
 
 
 def parse_override_value(raw: str) -> Any:
