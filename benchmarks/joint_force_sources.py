@@ -23,10 +23,10 @@ import torch
 from benchmarks.common import TASK, episode_peaks, parse_and_load, policy_analysis_parser
 from legged_fall.evaluation.cli import build_baseline
 from legged_fall.evaluation.controllers import PolicyController
+from legged_fall.evaluation.metrics import WINDOWS_S, window_label, window_steps
 from resources.robots import alma
 
 SHOULDER_JOINTS = ("SH_ROT", "SH_FLE")
-WINDOWS_S = ((0.0, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 3.0), (3.0, 6.0))  # after the drives come back
 
 
 class LegPeakWindows:
@@ -34,7 +34,7 @@ class LegPeakWindows:
 
     def __init__(self, env, legs: np.ndarray) -> None:
         self.legs = torch.from_numpy(legs)
-        self.bounds = [(round(lo / env.dt), round(hi / env.dt)) for lo, hi in WINDOWS_S]  # in policy steps
+        self.bounds = [window_steps(w, env.dt) for w in WINDOWS_S]
         self.peak = torch.zeros(env.num_envs, len(WINDOWS_S))
 
     def __call__(self, env) -> None:
@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> None:
           f"largest contact at the first such step: {dict(survey.kinds)}")
     print("  by body pair:", ", ".join(f"{p} {n}" for p, n in survey.pairs.most_common(6)))
     print("\nlegs' peak joint internal force per episode in windows of time after the drives come back, mean (N)")
-    print("| controller | " + " | ".join(f"{lo:g}-{hi:g} s" for lo, hi in WINDOWS_S) + " |")
+    print("| controller | " + " | ".join(window_label(*w) for w in WINDOWS_S) + " |")
     print("|---|" + "---|" * len(WINDOWS_S))
     for name, w in windows.items():
         print(f"| {name} | " + " | ".join(f"{v:.0f}" for v in w.peak.mean(dim=0).tolist()) + " |")

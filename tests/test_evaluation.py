@@ -148,10 +148,13 @@ def test_evaluate_script_writes_the_results_folder(tmp_path, capsys):
     assert "## Damage over the whole episode" in md and "## Damage over the controlled part" in md
     assert "## Damage over the fall (the first 1 s after the actuators come back" in md
     assert "## Success per landing class" in md and "| side |" in md
+    assert "## Base acceleration by time after the actuators come back" in md and "| 0-0.5 s |" in md
     for name in ("freeze", "damp"):
         s = summary["controllers"][name]
         whole, controlled = s["whole_episode"], s["controlled_part"]
         assert whole["steps"] == 6 * 30 and 0 < controlled["steps"] < whole["steps"]
+        # 0.2-0.26 s of the 0.3 s episodes are controlled: all in the first window
+        assert [w["steps"] for w in s["base_acc_by_window"]] == [controlled["steps"], 0, 0, 0, 0]
         assert controlled["base_impulse_sum_mean_Ns"] <= whole["base_impulse_sum_mean_Ns"]
         assert 0 < whole["peak_leg_joint_force_mean_N"] <= whole["peak_joint_force_mean_N"]
         assert sum(c["episodes"] for c in s["landing"].values()) == 6
@@ -206,6 +209,12 @@ def test_controlled_part_figures_of_a_hand_built_batch():
     fall = summarize(b, LEGS, policy_dt=1.0, min_base_height=0.4)["fall_part"]
     assert fall["steps"] == 2 and fall["base_impulse_sum_mean_Ns"] == pytest.approx(1.5)
     assert fall["peak_joint_force_mean_N"] == pytest.approx(350.0) and fall["peak_base_acc_max_ms2"] == 20.0
+    # windows after the drives come back at 0.25 s a step: (0, 2] and (2, 4] controlled steps, the rest empty
+    windows = summarize(b, LEGS, policy_dt=0.25, min_base_height=0.4)["base_acc_by_window"]
+    assert [(w["from_s"], w["to_s"], w["steps"]) for w in windows] == [
+        (0.0, 0.5, 4), (0.5, 1.0, 1), (1.0, 2.0, 0), (2.0, 3.0, 0), (3.0, None, 0)]
+    assert windows[0]["mean_ms2"] == pytest.approx((20.0 + 1.0 + 5.0 + 1.0) / 4)
+    assert windows[1]["p95_ms2"] == pytest.approx(2.0) and windows[2]["p95_ms2"] is None
     # the back landing ends righted (gz -0.6), the belly landing ends on its side (gz 0.2)
     assert s["landing"] == {"belly": {"episodes": 1, "share": 0.5, "successes": 1, "success_rate": 1.0,
                                       "upright": 0, "upright_rate": 0.0},

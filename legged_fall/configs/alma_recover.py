@@ -151,6 +151,8 @@ class AlmaRecoverCfg(BaseConfig):
             # swing (in_training/armclear_fresh_still/)
             joint_stillness = 0.0
             body_collision = -0.2
+            # 10x and 30x from the shipped policy: its base acceleration 4-6 % lower, success 0.007-0.014 lower
+            # (in_training/mom10/)
             momentum_change = -5e-3
             body_yank = -5e-2
             joint_internal_force = 0.0  # off: at -100 from the shipped policy, mixed (in_training/jointforce/)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -18,6 +19,19 @@ FALL_PART_S = 1.0
 PARTS = (("whole_episode", "whole episode"),
          ("controlled_part", "controlled part (the steps after the actuators come back)"),
          ("fall_part", f"fall (the first {FALL_PART_S:g} s after the actuators come back: the drives catch the fall)"))
+# windows (from_s, to_s] of time after the actuators come back: the catch, the righting on the ground, the stand, the
+# rest; where in the episode a controller's damage lies, beside freeze's and damp's
+WINDOWS_S = ((0.0, 0.5), (0.5, 1.0), (1.0, 2.0), (2.0, 3.0), (3.0, math.inf))
+
+
+def window_steps(window: tuple[float, float], policy_dt: float) -> tuple[float, float]:
+    """(from, to] of a window of WINDOWS_S in controlled steps, the first controlled step counting 1."""
+    return tuple(math.inf if math.isinf(s) else round(s / policy_dt) for s in window)
+
+
+def window_label(from_s: float, to_s: float | None) -> str:
+    """A window of WINDOWS_S (to_s inf or None: to the horizon) as a table heading."""
+    return f"after {from_s:g} s" if to_s is None or math.isinf(to_s) else f"{from_s:g}-{to_s:g} s"
 
 
 @dataclass
@@ -177,6 +191,20 @@ def damage_figures(b: EpisodeBatch, mask: np.ndarray) -> dict:
     }
 
 
+def base_acc_by_window(b: EpisodeBatch, policy_dt: float) -> list[dict]:
+    """Base acceleration (mean, p95 over the steps) in each window of WINDOWS_S (to_s None: to the horizon); None
+    where a window has no step."""
+    controlled = b.active.astype(bool)
+    steps_since_on = np.cumsum(controlled, axis=1)
+    out = []
+    for window in WINDOWS_S:
+        lo, hi = window_steps(window, policy_dt)
+        acc = b.base_acc[controlled & (steps_since_on > lo) & (steps_since_on <= hi)]
+        out.append({"from_s": window[0], "to_s": None if math.isinf(window[1]) else window[1], "steps": int(acc.size),
+                    "mean_ms2": _mean(acc), "p95_ms2": _percentile(acc, 95)})
+    return out
+
+
 DISABLED_BIN_S = 0.3  # width of the bins of success_by_disabled_period
 
 
@@ -220,6 +248,7 @@ def summarize(b: EpisodeBatch, leg_columns: slice, policy_dt: float, min_base_he
         "mean_abs_leg_torque_Nm": float(b.mean_abs_torque[:, leg_columns].mean()),
         "final_base_height_mean_m": float(b.base_height[:, -1].mean()),
         **{part: damage_figures(b, masks[part]) for part, _ in PARTS},
+        "base_acc_by_window": base_acc_by_window(b, policy_dt),
         "landing": landing.success_by_landing(b.landing, b.success, b.final_gravity_z),
         "disabled_period": success_by_disabled_period(masks["controlled_part"], b.success, policy_dt),
     }

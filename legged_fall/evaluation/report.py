@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from legged_fall.evaluation import landing
-from legged_fall.evaluation.metrics import PARTS
+from legged_fall.evaluation.metrics import PARTS, window_label
 
 OUTCOME_ROWS = [
     ("success_rate", "recovery success rate", "{:.3f}"),
@@ -68,7 +68,15 @@ def write_report(summaries: dict[str, dict], meta: dict, out: Path) -> tuple[Pat
     for key, heading in PARTS:
         lines += [f"## Damage over the {heading}", ""]
         lines += _table(names, DAMAGE_ROWS, lambda n, key=key: summaries[n][key]) + [""]
-    lines += ["## Success per landing class", "",
+    lines += ["## Base acceleration by time after the actuators come back", "",
+              "Where in the episode the base accelerates: the catch of the fall, the righting on the ground, the "
+              "stand. Cells: p95 / mean over the window's steps (m/s^2).", "",
+              "| after the actuators come back | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    windows = [summaries[n]["base_acc_by_window"] for n in names]
+    for i, w in enumerate(windows[0]):
+        cells = [f"{_cell('{:.1f}', c[i]['p95_ms2'])} / {_cell('{:.1f}', c[i]['mean_ms2'])}" for c in windows]
+        lines.append(f"| {window_label(w['from_s'], w['to_s'])} | " + " | ".join(cells) + " |")
+    lines += ["", "## Success per landing class", "",
               f"Landing: the {landing.DESCRIPTION}. Cells: successes/episodes (rate).", "",
               "| landing | share | " + " | ".join(names) + " |", "|---|---|" + "---|" * len(names)]
     classes = list(dict.fromkeys(c for n in names for c in summaries[n]["landing"]))
