@@ -230,8 +230,9 @@ def success_by_disabled_period(active: np.ndarray, success: np.ndarray, policy_d
 
 def summarize(b: EpisodeBatch, leg_columns: slice, policy_dt: float, min_base_height: float) -> dict:
     """The paper's figures of one controller: outcome, damage over the whole episode, its controlled part and
-    the fall part of that, success per landing class and per disabled period; leg_columns (robot.columns("legs"))
-    pick the leg drives' torques, policy_dt is the step of the time series.
+    the fall part of that, the base acceleration by time after the drives come back, success per landing class and
+    per disabled period; leg_columns (robot.columns("legs")) pick the leg drives' torques, policy_dt is the step of
+    the time series.
 
     failed_standing_rate is the share of episodes that failed with the base above min_base_height (the success
     criterion's) at the horizon: for the recovery task, robots that stood up but still moved."""
