@@ -174,13 +174,7 @@ def apply_overrides(cfgs: dict[str, object], overrides: list[str]) -> None:
         if "=" not in item:
             raise ValueError(f"override '{item}' must look like section.field=value, e.g. env.env.num_envs=64")
         path, raw = item.split("=", 1)
-        root, _, rest = path.strip().partition(".")
-        if root not in cfgs or not rest:
-            raise ConfigKeyError(
-                f"override '{item}' must start with one of {sorted(cfgs)} followed by a field, e.g. "
-                f"env.rewards.scales.base_height=300"
-            )
-        set_fields(cfgs, {path.strip(): parse_override_value(raw)})
+        set_fields(cfgs, {path.strip(): parse_override_value(raw)})  # checks the root
 
 
 def parse_override_value(raw: str) -> Any:
