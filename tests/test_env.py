@@ -331,17 +331,31 @@ def test_joint_internal_force_term_counts_the_capped_excess_over_the_threshold()
     assert env.rewards._reward_joint_internal_force().tolist() == pytest.approx([5.5, 0.0])
 
 
-def test_joint_internal_force_term_leaves_a_robot_standing_on_its_drives_free():
+def test_base_acceleration_term_counts_the_capped_excess_over_the_threshold():
+    env = make_env(num_envs=3, rewards__scales__base_acceleration=-30.0)
+    mass = env.damage.masses[:, 0]
+    env.damage.net_force.zero_()
+    env.damage.net_force[0, 0, 0] = 5.0 * mass[0]  # 2 m/s^2 over the 3 m/s^2 threshold
+    env.damage.net_force[1, 0, 2] = 100.0 * mass[1]  # 97 over, counted as the 50 m/s^2 cap
+    env.damage.net_force[2, 0, 1] = 2.0 * mass[2]
+    env.damage.net_force[2, 1, 1] = 1e4  # another body of B: not the base
+    assert env.rewards._reward_base_acceleration().tolist() == pytest.approx([2.0, 50.0, 0.0], rel=1e-5)
+
+
+def test_damage_hinges_leave_a_robot_standing_on_its_drives_free():
     env = make_env(num_envs=4, curriculum__steps=100, curriculum__standing_fraction=1.0,
-                   rewards__scales__joint_internal_force=-100.0)
+                   rewards__scales__joint_internal_force=-100.0, rewards__scales__base_acceleration=-30.0)
     env.reset()
     for _ in range(60):  # dropped onto its feet, it comes to rest
         env.step(torch.zeros(4, env.num_actions))
-    env.rewards.episode_sums["joint_internal_force"].zero_()
+    for sums in env.rewards.episode_sums.values():
+        sums.zero_()
     for _ in range(20):
         env.step(torch.zeros(4, env.num_actions))
         assert 100.0 < float(env.damage.peak_joint_force.max()) < AlmaRecoverCfg.rewards.joint_force_threshold
+        assert 0.0 < float(env.damage.base_acceleration.max()) < AlmaRecoverCfg.rewards.base_acc_threshold
     assert torch.equal(env.rewards.episode_sums["joint_internal_force"], torch.zeros(4))
+    assert torch.equal(env.rewards.episode_sums["base_acceleration"], torch.zeros(4))
 
 
 def test_all_rewards_are_zero_while_actuators_are_disabled():

@@ -111,6 +111,8 @@ class AlmaRecoverCfg(BaseConfig):
           body_yank          sum_b ||F_b[t] - F_b[t-1]||^2, F_b = net-force impulse m_b a_b dt over the step (N s)
           joint_internal_force  sum_j clip(F_j - joint_force_threshold, 0, joint_force_cap), F_j = peak internal
                              force of joint j in the step (kN); not a term of the paper, only one of its metrics
+          base_acceleration  clip(|a_base| - base_acc_threshold, 0, base_acc_cap), a_base = the base's COM
+                             acceleration averaged over the step (m/s^2); likewise only one of the paper's metrics
         Squared terms use impulses so that an impact of a few kN weighs like the task terms, not 1e4 more.
         """
 
@@ -140,6 +142,8 @@ class AlmaRecoverCfg(BaseConfig):
         return_scale = 0.01
         joint_force_threshold = 1000.0  # N; the joint_internal_force term leaves forces below it free
         joint_force_cap = 5000.0  # N of excess per joint and step that the term counts at most
+        base_acc_threshold = 3.0  # m/s^2; below freeze's p95 over the controlled part (3.8), the issue's target
+        base_acc_cap = 50.0  # m/s^2 of excess per step that the base_acceleration term counts at most
 
         class scales:
             _open = True  # a task may add a term: a _reward_<name> method and its scale here
@@ -156,6 +160,7 @@ class AlmaRecoverCfg(BaseConfig):
             momentum_change = -5e-3
             body_yank = -5e-2
             joint_internal_force = 0.0  # off: at -100 from the shipped policy, mixed (in_training/jointforce/)
+            base_acceleration = 0.0
             # smoothness: a standing robot must hold every joint below 0.01 rad/s; a tenth of these until the
             # curriculum's light_penalties end (the lineage's step 4, in_training/smooth/: 10x at iteration 4000)
             action_rate = -3e-2

@@ -113,6 +113,12 @@ class RecoveryRewards:
         excess = self.env.damage.peak_joint_force - self.cfg.joint_force_threshold
         return torch.sum(excess.clamp(min=0.0, max=self.cfg.joint_force_cap) / 1000.0, dim=-1)
 
+    def _reward_base_acceleration(self) -> torch.Tensor:
+        # a hinge on the evaluated quantity: the catch and the righting push the base at 10-20 m/s^2 where freeze's
+        # p95 is 3.8; capped because single impacts reach 250 m/s^2
+        excess = self.env.damage.base_acceleration - self.cfg.base_acc_threshold
+        return excess.clamp(min=0.0, max=self.cfg.base_acc_cap)
+
     # -- smoothness terms ----------------------------------------------------------------------
     def _reward_action_rate(self) -> torch.Tensor:
         return torch.sum((self.env.actions - self.env.last_actions) ** 2, dim=-1)
