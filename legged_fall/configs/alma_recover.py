@@ -160,6 +160,8 @@ class AlmaRecoverCfg(BaseConfig):
             momentum_change = -5e-3
             body_yank = -5e-2
             joint_internal_force = 0.0  # off: at -100 from the shipped policy, mixed (in_training/jointforce/)
+            # off: at -60 from the shipped policy, its p95 base acceleration 11 % lower, success 0.17 lower
+            # (in_training/baseacc60/)
             base_acceleration = 0.0
             # smoothness: a standing robot must hold every joint below 0.01 rad/s; a tenth of these until the
             # curriculum's light_penalties end (the lineage's step 4, in_training/smooth/: 10x at iteration 4000)
