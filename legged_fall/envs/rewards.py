@@ -15,6 +15,13 @@ from legged_fall.configs.base_config import to_dict
 if TYPE_CHECKING:
     from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
 
+
+def capped_excess(value: torch.Tensor, threshold: float, cap: float) -> torch.Tensor:
+    """The part of value above threshold, at most cap: the damage hinges leave ordinary loads free and keep single
+    impacts from making the term heavy-tailed."""
+    return (value - threshold).clamp(min=0.0, max=cap)
+
+
 class RecoveryRewards:
     """Sums the active terms, each scaled by its weight times the policy step, and keeps per-term episode sums."""
 
@@ -110,14 +117,14 @@ class RecoveryRewards:
 
     def _reward_joint_internal_force(self) -> torch.Tensor:
         # linear and capped: the squeezes of self-contact reach 20-30 kN and would outweigh everything else
-        excess = self.env.damage.peak_joint_force - self.cfg.joint_force_threshold
-        return torch.sum(excess.clamp(min=0.0, max=self.cfg.joint_force_cap) / 1000.0, dim=-1)
+        cfg = self.cfg
+        excess = capped_excess(self.env.damage.peak_joint_force, cfg.joint_force_threshold, cfg.joint_force_cap)
+        return torch.sum(excess / 1000.0, dim=-1)
 
     def _reward_base_acceleration(self) -> torch.Tensor:
         # a hinge on the evaluated quantity: the catch and the righting push the base at 10-20 m/s^2 where freeze's
         # p95 is 3.8; capped because single impacts reach 250 m/s^2
-        excess = self.env.damage.base_acceleration - self.cfg.base_acc_threshold
-        return excess.clamp(min=0.0, max=self.cfg.base_acc_cap)
+        return capped_excess(self.env.damage.base_acceleration, self.cfg.base_acc_threshold, self.cfg.base_acc_cap)
 
     # -- smoothness terms ----------------------------------------------------------------------
     def _reward_action_rate(self) -> torch.Tensor:
