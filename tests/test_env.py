@@ -163,12 +163,51 @@ def test_light_penalties_weigh_their_terms_until_their_step_and_never_in_the_pap
 
     def at(steps: int, name: str = "joint_velocity") -> float:
         curriculum.load_state_dict({"steps": steps})
-        return curriculum.term_weight(name)
+        return curriculum.term_scale(name, 1.0)
 
     assert [at(n) for n in (0, 199, 200, 500)] == [0.1, 0.1, 1.0, 1.0]
     assert at(0, "action_rate") == 1.0  # not one of its terms
     cfg.steps = 0  # the paper's task: full penalties from the first step
     assert at(0) == 1.0
+
+
+def test_damage_ramp_takes_its_terms_from_the_task_scale_to_its_own_and_never_in_the_paper_task():
+    ramp = SimpleNamespace(start=100, until=300, scales={"momentum_change": -0.15, "base_acceleration": -30.0})
+    cfg = SimpleNamespace(steps=50, fade_start=0, damage_ramp=ramp)
+    curriculum = FadingCurriculum(cfg)
+
+    def at(steps: int, name: str, scale: float) -> float:
+        curriculum.load_state_dict({"steps": steps})
+        return curriculum.term_scale(name, scale)
+
+    assert [at(n, "momentum_change", -0.05) for n in (0, 100, 200, 300, 900)] == pytest.approx(
+        [-0.05, -0.05, -0.1, -0.15, -0.15])
+    assert at(200, "base_acceleration", 0.0) == pytest.approx(-15.0)  # a term off in the task
+    assert at(900, "body_yank", -0.05) == -0.05  # not one of its terms
+    cfg.steps = 0  # the paper's task: the task scales
+    assert at(900, "momentum_change", -0.05) == -0.05
+
+
+def test_damage_ramp_switches_on_a_term_the_task_leaves_off():
+    assert AlmaRecoverCfg.rewards.scales.base_acceleration == 0.0  # so that the ramp alone turns it on
+    env = make_env(num_envs=2, curriculum__steps=100, curriculum__damage_ramp__until=40,
+                   curriculum__damage_ramp__scales={"base_acceleration": -30.0})
+    place(env)
+    env.disabled_steps[:] = 0
+    env.episode_length_buf[:] = 10
+
+    def paid(steps: int) -> float:
+        env.curriculum.steps = steps
+        env.damage.net_force.zero_()
+        env.damage.net_force[:, 0, 2] = 8.0 * env.damage.masses[:, 0]  # 8 m/s^2: 5 over the threshold
+        env.rewards.episode_sums["base_acceleration"].zero_()
+        env.rewards.compute()
+        return float(env.rewards.episode_sums["base_acceleration"][0])
+
+    unit = env.dt * AlmaRecoverCfg.rewards.return_scale
+    assert [paid(n) for n in (0, 20, 40)] == pytest.approx([0.0, -15.0 * 5.0 * unit, -30.0 * 5.0 * unit], rel=1e-5)
+    with pytest.raises(ValueError, match="damage_ramp.scales"):
+        make_env(num_envs=2, curriculum__steps=100, curriculum__damage_ramp__scales={"no_such_term": -1.0})
 
 
 def test_light_penalties_scale_the_reward_the_env_pays():

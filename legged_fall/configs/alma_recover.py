@@ -244,6 +244,16 @@ class AlmaRecoverCfg(BaseConfig):
             capacity = 1024  # falls; the oldest give way, so the pool follows the policy's current failures
             rose_after_s = 3.5
 
+        class damage_ramp:
+            """Damage weights that ramp, off by default (until <= start): each term named in `scales` goes linearly
+            from its rewards.scales value at `start` to the value given here at `until` (policy steps), and stays
+            there; a term at 0 in rewards.scales may be named. The paper's task (every evaluation) pays the
+            rewards.scales values."""
+
+            start = 0
+            until = 0
+            scales: dict = {}  # {term: its scale from `until` on}
+
     class domain_rand:
         added_base_mass_range = [-5.0, 5.0]  # kg, per episode (paper)
         friction_range = [0.5, 1.25]  # ground friction of every robot geom, per episode

@@ -1,4 +1,5 @@
-"""Training aids that fade linearly to the paper's task over a number of policy steps, and penalties held light."""
+"""Training aids that fade linearly to the paper's task over a number of policy steps, penalties held light, and
+damage weights that ramp."""
 
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ class FadingCurriculum:
     A fade switches its aids on at its start at their config values and takes them linearly to 0 at its end:
     the curriculum section itself from fade_start to steps, then each of FADE_SECTIONS from start to steps.
     The light_penalties section holds the named reward terms at a share of their task scale until its step; the
+    damage_ramp section takes the named terms' scales linearly from their task scale at its start to its own at its
+    end, and holds them there; the
     late_falls section, held throughout, draws a share of the falls with the actuators off longer; the hard_falls
     section, held throughout, replays a share of the falls the policy rose from late.
     steps = 0 turns every aid off (the paper's task).
@@ -37,12 +40,19 @@ class FadingCurriculum:
                 total += float(getattr(fade, name)) * max(0.0, (end - self.steps) / (end - start))
         return total
 
-    def term_weight(self, name: str) -> float:
-        """Multiplier of the reward term's task scale: light_penalties.weight for its terms until its step, else 1."""
+    def term_scale(self, name: str, scale: float) -> float:
+        """The reward term's scale now, from its task scale: light_penalties.weight times it for the light terms until
+        their step, then ramped toward damage_ramp.scales[name] between the ramp's start and end."""
+        if self.cfg.steps <= 0:
+            return scale
         light = getattr(self.cfg, "light_penalties", None)
-        if self.cfg.steps <= 0 or light is None or name not in light.terms or self.steps >= light.until:
-            return 1.0
-        return float(light.weight)
+        if light is not None and name in light.terms and self.steps < light.until:
+            scale *= float(light.weight)
+        ramp = getattr(self.cfg, "damage_ramp", None)
+        if ramp is not None and name in ramp.scales and ramp.until > ramp.start:
+            share = min(1.0, max(0.0, (self.steps - ramp.start) / (ramp.until - ramp.start)))
+            scale += share * (float(ramp.scales[name]) - scale)
+        return scale
 
     def held(self, section: str, *fields: str) -> tuple[float, ...]:
         """The fields of a section held through training (late_falls, hard_falls); zeros in the paper's task or

@@ -40,7 +40,15 @@ class RecoveryRewards:
         unknown = sorted(set(gated) - set(scales))
         if unknown:
             raise ValueError(f"rewards.upright_gated_terms {unknown} have no scale in rewards.scales: {sorted(scales)}")
-        self.scales = {name: scale * env.dt * self.cfg.return_scale for name, scale in scales.items() if scale != 0}
+        ramp = getattr(env.cfg.curriculum, "damage_ramp", None)
+        ramped = dict(ramp.scales) if ramp is not None and env.cfg.curriculum.steps > 0 else {}
+        unknown = sorted(set(ramped) - set(scales))
+        if unknown:
+            raise ValueError(f"curriculum.damage_ramp.scales {unknown} are not reward terms; known terms: "
+                             f"{sorted(scales)}")
+        # a term at 0 that the ramp raises is active from the first step (its ramped scale is 0 until the ramp starts)
+        self.scales = {name: scale for name, scale in scales.items() if scale != 0 or ramped.get(name, 0) != 0}
+        self.unit = env.dt * self.cfg.return_scale
         self.window_terms = frozenset(self.cfg.task_window_terms) & self.scales.keys()  # the active ones
         self.gated_terms = frozenset(gated)
         self.terms = {name: getattr(self, f"_reward_{name}") for name in self.scales}
@@ -56,7 +64,7 @@ class RecoveryRewards:
 
         Task terms count fully in the task window and with the curriculum's dense weight before it; the
         upright-gated terms are multiplied by the base's uprightness, max(0, -g_b . e_z); the curriculum's
-        light penalties weigh their terms.
+        light penalties and damage ramp set their terms' scales.
         """
         enabled = self.env.actuators_enabled_last_step.float()
         dense = self.env.curriculum.value("dense_task_weight")
@@ -64,7 +72,7 @@ class RecoveryRewards:
         upright = torch.clamp(-self.env.projected_gravity[:, 2], min=0.0) if self.gated_terms else None
         total = torch.zeros(self.env.num_envs, device=self.env.device)
         for name, term in self.terms.items():
-            value = term() * (self.scales[name] * self.env.curriculum.term_weight(name)) * enabled
+            value = term() * (self.env.curriculum.term_scale(name, self.scales[name]) * self.unit) * enabled
             if name in self.window_terms:
                 value = value * window
             if name in self.gated_terms:
