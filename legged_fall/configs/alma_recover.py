@@ -248,7 +248,9 @@ class AlmaRecoverCfg(BaseConfig):
             """Damage weights that ramp, off by default (until <= start): each term named in `scales` goes linearly
             from its rewards.scales value at `start` to the value given here at `until` (policy steps), and stays
             there; a term at 0 in rewards.scales may be named. The paper's task (every evaluation) pays the
-            rewards.scales values."""
+            rewards.scales values. Off: momentum_change to -0.15 and base_acceleration to -30 over 4100-4900 of the
+            shipped lineage's last stage, held to 5500, lowered the p95 base acceleration by 30 % and success from
+            0.953 to 0.713 (in_training/dmgramp/)."""
 
             start = 0
             until = 0
