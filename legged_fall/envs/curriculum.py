@@ -13,9 +13,8 @@ class FadingCurriculum:
     the curriculum section itself from fade_start to steps, then each of FADE_SECTIONS from start to steps.
     The light_penalties section holds the named reward terms at a share of their task scale until its step; the
     damage_ramp section takes the named terms' scales linearly from their task scale at its start to its own at its
-    end, and holds them there; the
-    late_falls section, held throughout, draws a share of the falls with the actuators off longer; the hard_falls
-    section, held throughout, replays a share of the falls the policy rose from late.
+    end, and holds them there; the late_falls section, held throughout, draws a share of the falls with the actuators
+    off longer; the hard_falls section, held throughout, replays a share of the falls the policy rose from late.
     steps = 0 turns every aid off (the paper's task).
     """
 
