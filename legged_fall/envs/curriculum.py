@@ -53,6 +53,11 @@ class FadingCurriculum:
             scale += share * (float(ramp.scales[name]) - scale)
         return scale
 
+    def ramped_scales(self) -> dict[str, float]:
+        """The scales the damage ramp takes its terms to; none in the paper's task or where the config has no ramp."""
+        ramp = getattr(self.cfg, "damage_ramp", None)
+        return {} if self.cfg.steps <= 0 or ramp is None else dict(ramp.scales)
+
     def held(self, section: str, *fields: str) -> tuple[float, ...]:
         """The fields of a section held through training (late_falls, hard_falls); zeros in the paper's task or
         where the config has no such section."""

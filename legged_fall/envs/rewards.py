@@ -40,8 +40,7 @@ class RecoveryRewards:
         unknown = sorted(set(gated) - set(scales))
         if unknown:
             raise ValueError(f"rewards.upright_gated_terms {unknown} have no scale in rewards.scales: {sorted(scales)}")
-        ramp = getattr(env.cfg.curriculum, "damage_ramp", None)
-        ramped = dict(ramp.scales) if ramp is not None and env.cfg.curriculum.steps > 0 else {}
+        ramped = env.curriculum.ramped_scales()
         unknown = sorted(set(ramped) - set(scales))
         if unknown:
             raise ValueError(f"curriculum.damage_ramp.scales {unknown} are not reward terms; known terms: "
