@@ -117,3 +117,24 @@ def test_link_contacts_are_rigid_and_ground_contacts_keep_the_default_impedance(
         assert tuple(c.solref) == pytest.approx((0.02, 1.0)) and c.solimp[1] == pytest.approx(0.95)
     for c in link_on_link:
         assert tuple(c.solref) == pytest.approx((0.02, 4.0)) and c.solimp[1] == pytest.approx(0.999)
+
+
+def test_upper_arm_never_touches_the_arm_base_over_sh_fle_range(model):
+    # The primitive shapes overlap from SH_FLE +-92 deg to the +-107.2 deg limit (the capsule's root sinks 19.5 mm
+    # into the arm-base cylinder), which a real arm's links do not; that contact turned shoulder torque into
+    # 4-10 kN joint forces, so the pair is excluded.
+    data = mujoco.MjData(model)
+    pair = {model.body("arm_base").id, model.body("upper_arm").id}
+    joint = model.joint("SH_FLE")
+    low, high = model.jnt_range[joint.id]
+    touching = []
+    for angle in np.linspace(low, high, 200):
+        data.qpos[:] = model.qpos0
+        data.qpos[2] = 2.0  # clear of the ground
+        data.qpos[7:] = alma.default_joint_pos()
+        data.qpos[joint.qposadr[0]] = angle
+        mujoco.mj_forward(model, data)
+        if any({model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]} == pair for c in data.contact[:data.ncon]):
+            touching.append(round(float(angle), 3))
+    assert low < -1.8 and high > 1.8
+    assert not touching, touching

@@ -232,4 +232,8 @@
     <motor name="WR_FLE" joint="WR_FLE" class="arm_motor"/>
     <motor name="WR_ROT" joint="WR_ROT" class="arm_motor"/>
   </actuator>
+  <contact>
+    <!-- the primitive shapes overlap from SH_FLE +-92 deg to its limit, where the real links do not meet -->
+    <exclude body1="arm_base" body2="upper_arm"/>
+  </contact>
 </mujoco>
