@@ -129,9 +129,7 @@ def test_upper_arm_never_touches_the_arm_base_over_sh_fle_range(model):
     low, high = model.jnt_range[joint.id]
     touching = []
     for angle in np.linspace(low, high, 200):
-        data.qpos[:] = model.qpos0
-        data.qpos[2] = 2.0  # clear of the ground
-        data.qpos[7:] = alma.default_joint_pos()
+        data.qpos[:] = _stand_state(model, height=2.0)[0].numpy()  # clear of the ground
         data.qpos[joint.qposadr[0]] = angle
         mujoco.mj_forward(model, data)
         if any({model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]} == pair for c in data.contact[:data.ncon]):
