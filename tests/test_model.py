@@ -127,9 +127,10 @@ def test_upper_arm_never_touches_the_arm_base_over_sh_fle_range(model):
     pair = {model.body("arm_base").id, model.body("upper_arm").id}
     joint = model.joint("SH_FLE")
     low, high = model.jnt_range[joint.id]
+    stand = _stand_state(model, height=2.0)[0].numpy()  # clear of the ground
     touching = []
     for angle in np.linspace(low, high, 200):
-        data.qpos[:] = _stand_state(model, height=2.0)[0].numpy()  # clear of the ground
+        data.qpos[:] = stand
         data.qpos[joint.qposadr[0]] = angle
         mujoco.mj_forward(model, data)
         if any({model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]} == pair for c in data.contact[:data.ncon]):
