@@ -208,6 +208,16 @@ class AlmaRecoverCfg(BaseConfig):
             standing_fraction = 0.0
             dense_task_weight = 0.0
 
+        class fade_gate:
+            """Holds the fades (the first and standup_fade) while the running mean final base height of the training
+            episodes is below min_final_base_height; 0: off, the fades follow the steps alone. On corrected_fresh
+            (seed 1) that mean fell from 0.56 m at 2200 to 0.29 m at 2500 as the righting torque faded, and the run
+            lay on for a thousand iterations; the runs that stood up dipped to 0.53 m at the lowest (means of 100
+            iterations). Not yet measured as part of the recipe."""
+
+            min_final_base_height = 0.0  # m
+            episodes = 1000  # the mean's horizon: about 50 iterations of 256 envs
+
         class light_penalties:
             """The smoothness penalties at a tenth until iteration 4000, the default run's end. Raised 10x there on the
             lineage shipped before (in_training/smooth/), in-training success went 0.508 -> 0.648 at 4200 where the run

@@ -3,6 +3,8 @@ damage weights that ramp."""
 
 from __future__ import annotations
 
+import torch
+
 FADE_SECTIONS = ("standup_fade",)  # curriculum subsections that are fades of their own, after the first
 
 
@@ -15,12 +17,51 @@ class FadingCurriculum:
     damage_ramp section takes the named terms' scales linearly from their task scale at its start to its own at its
     end, and holds them there; the late_falls section, held throughout, draws a share of the falls with the actuators
     off longer; the hard_falls section, held throughout, replays a share of the falls the policy rose from late.
+    The fade_gate section, where on, holds the fades' progress while the running mean final base height of the
+    training episodes is below its threshold: the aids fade no faster than the policy learns to do without them.
     steps = 0 turns every aid off (the paper's task).
     """
 
     def __init__(self, cfg) -> None:
         self.cfg = cfg
         self.steps = 0
+        self.held_steps = 0  # steps at which the fade gate held the fades
+        self.gate_height: float | None = None  # running mean final base height of the training episodes (m)
+
+    @property
+    def fade_steps(self) -> int:
+        """The fades' progress: the steps taken less those the gate held them."""
+        return self.steps - self.held_steps
+
+    def _gate_threshold(self) -> float:
+        gate = getattr(self.cfg, "fade_gate", None)
+        return 0.0 if self.cfg.steps <= 0 or gate is None else float(gate.min_final_base_height)
+
+    def observe_episode_ends(self, final_base_height: torch.Tensor) -> None:
+        """Fold the final base heights of the training episodes just ended at the horizon into the gate's mean."""
+        if self._gate_threshold() <= 0 or len(final_base_height) == 0:
+            return
+        mean = float(final_base_height.mean())
+        if self.gate_height is None:
+            self.gate_height = mean
+            return
+        # an exponential mean over about fade_gate.episodes episodes, however many end in one step
+        weight = 1.0 - (1.0 - 1.0 / self.cfg.fade_gate.episodes) ** len(final_base_height)
+        self.gate_height += weight * (mean - self.gate_height)
+
+    def gate_holds(self) -> bool:
+        """Whether the gate holds the fades now: a fade in progress and the policy's mean final height below it."""
+        threshold = self._gate_threshold()
+        if threshold <= 0 or self.gate_height is None or self.gate_height >= threshold:
+            return False
+        return any(start <= self.fade_steps < end for start, end, _ in self._fades())
+
+    def gate_log(self) -> dict[str, torch.Tensor]:
+        """The gate's state for the training log; empty where it is off."""
+        if self._gate_threshold() <= 0 or self.gate_height is None:
+            return {}
+        return {"Curriculum/gate_base_height": torch.tensor(self.gate_height),
+                "Curriculum/fade_progress": torch.tensor(self.fade_steps / self.cfg.steps)}
 
     def _fades(self):
         yield getattr(self.cfg, "fade_start", 0), self.cfg.steps, self.cfg
@@ -35,8 +76,8 @@ class FadingCurriculum:
             return 0.0
         total = 0.0
         for start, end, fade in self._fades():
-            if end > start and start <= self.steps and hasattr(fade, name):
-                total += float(getattr(fade, name)) * max(0.0, (end - self.steps) / (end - start))
+            if end > start and start <= self.fade_steps and hasattr(fade, name):
+                total += float(getattr(fade, name)) * max(0.0, (end - self.fade_steps) / (end - start))
         return total
 
     def term_scale(self, name: str, scale: float) -> float:
@@ -67,10 +108,15 @@ class FadingCurriculum:
         return tuple(float(getattr(cfg, f)) for f in fields)
 
     def step(self) -> None:
+        if self.gate_holds():
+            self.held_steps += 1
         self.steps += 1
 
     def state_dict(self) -> dict:
-        return {"steps": self.steps}
+        return {"steps": self.steps, "held_steps": self.held_steps, "gate_height": self.gate_height}
 
     def load_state_dict(self, state: dict) -> None:
         self.steps = int(state["steps"])
+        # checkpoints from before the gate: never held
+        self.held_steps = int(state.get("held_steps", 0))
+        self.gate_height = state.get("gate_height")

@@ -219,6 +219,8 @@ class FallRecoveryEnv(VecEnv):
         done_ids = done.nonzero(as_tuple=False).flatten()
         if len(done_ids) > 0:
             extras["log"] = self._episode_log(done_ids, horizon, unstable)
+            self.curriculum.observe_episode_ends(self.base_height[done_ids[horizon[done_ids] & ~unstable[done_ids]]])
+            extras["log"].update(self.curriculum.gate_log())
             extras["episode_end"] = {
                 "env_ids": done_ids,
                 "horizon": horizon[done_ids],
