@@ -164,8 +164,9 @@ def test_a_fixed_schedule_resumes_at_the_configs_rate_not_the_checkpoints(tmp_pa
 
 
 def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(tmp_path):
+    # a fade gate no episode can open (5 m) holds the fade from the first episode's end: its state must come back too
     args = ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
-            *[a for o in SHORT for a in ("--override", o)]]
+            *[a for o in [*SHORT, "env.curriculum.fade_gate.min_final_base_height=5.0"] for a in ("--override", o)]]
     run = train.main([*args, "--max_iterations", "2"])
     first = torch.load(f"{run}/model_1.pt", weights_only=False)
     assert first["infos"]["env_state"]["curriculum"]["steps"] == 2 * 20
@@ -173,6 +174,7 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     runner.load(f"{run}/model_1.pt")
     assert runner.current_learning_iteration == 2  # model_1.pt: after iteration 1; the next one is 2
     assert runner.env.curriculum.steps == 40
+    assert runner.env.curriculum.state_dict() == first["infos"]["env_state"]["curriculum"]  # the gate's mean too
     assert runner.alg.learning_rate == first["infos"]["learning_rate"]
     assert torch.equal(runner.env.generator.get_state(), first["infos"]["env_state"]["generator"])
     assert torch.equal(torch.get_rng_state(), first["infos"]["torch_rng_state"])
@@ -181,8 +183,12 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     # the resumed run goes on with the next iteration: the label and the curriculum of the uninterrupted run's
     uninterrupted = torch.load(f"{train.main([*args, '--max_iterations', '3'])}/model_2.pt", weights_only=False)
     assert second["iter"] == uninterrupted["iter"] == 2
-    assert second["infos"]["env_state"]["curriculum"] == uninterrupted["infos"]["env_state"]["curriculum"]
+    # the counters of the uninterrupted run's; the gate's mean, of the episodes ended since, differs as the
+    # resumed run starts fresh falls in every env
+    for key in ("steps", "held_steps"):
+        assert second["infos"]["env_state"]["curriculum"][key] == uninterrupted["infos"]["env_state"]["curriculum"][key]
     assert second["infos"]["env_state"]["curriculum"]["steps"] == 3 * 20
+    assert 0 < second["infos"]["env_state"]["curriculum"]["held_steps"] < 3 * 20
 
 
 def test_a_resume_trains_on_with_the_checkpoints_configs_and_its_overrides_not_todays_defaults(tmp_path):
