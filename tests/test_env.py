@@ -145,29 +145,33 @@ def test_curriculum_sums_its_fades_each_from_its_start_at_full_value_to_zero_at_
     assert at(0) == 0.0 and at(450) == 0.0
 
 
-def test_the_fade_gate_holds_the_fades_while_the_mean_final_height_is_low_and_not_the_penalties():
+def test_the_fade_gate_holds_the_fades_once_the_mean_final_height_falls_back_and_not_the_penalties():
     gate = SimpleNamespace(min_final_base_height=0.5, episodes=4)
     light = SimpleNamespace(until=3, weight=0.1, terms=["joint_velocity"])
     cfg = SimpleNamespace(steps=10, fade_start=0, righting_torque=100.0, fade_gate=gate, light_penalties=light)
     curriculum = FadingCurriculum(cfg)
-    curriculum.step()  # no episode has ended: the fade goes on
     curriculum.observe_episode_ends(torch.tensor([0.3, 0.3]))
-    for _ in range(4):
-        curriculum.step()
-    assert curriculum.steps == 5 and curriculum.fade_steps == 1
-    assert curriculum.value("righting_torque") == pytest.approx(90.0)
-    assert curriculum.term_scale("joint_velocity", 1.0) == 1.0  # the light penalties count every step
+    curriculum.step()  # below the threshold, but the mean has never reached it: the fade goes on
+    assert curriculum.fade_steps == 1 and not curriculum.gate_armed
     # two episodes at 0.8 m move a mean over 4 by 1 - (3/4)^2 of the way: 0.3 + 0.4375 * 0.5 = 0.519 >= 0.5
     curriculum.observe_episode_ends(torch.tensor([0.8, 0.8]))
-    assert curriculum.gate_height == pytest.approx(0.51875)
+    assert curriculum.gate_height == pytest.approx(0.51875) and curriculum.gate_armed
     curriculum.step()
-    assert curriculum.fade_steps == 2
+    curriculum.observe_episode_ends(torch.tensor([0.1, 0.1]))  # back below: 0.51875 - 0.4375 * 0.41875
+    for _ in range(3):
+        curriculum.step()
+    assert curriculum.steps == 5 and curriculum.fade_steps == 2
+    assert curriculum.value("righting_torque") == pytest.approx(80.0)
+    assert curriculum.term_scale("joint_velocity", 1.0) == 1.0  # the light penalties count every step
     resumed = FadingCurriculum(cfg)
     resumed.load_state_dict(curriculum.state_dict())
-    assert (resumed.steps, resumed.fade_steps, resumed.gate_height) == (6, 2, curriculum.gate_height)
+    assert (resumed.steps, resumed.fade_steps, resumed.gate_armed) == (5, 2, True)
+    assert resumed.gate_height == pytest.approx(0.51875 - 0.4375 * 0.41875)
     curriculum.load_state_dict({"steps": 10})  # a checkpoint from before the gate: never held, mean unknown
-    curriculum.observe_episode_ends(torch.tensor([0.1]))
-    curriculum.step()  # the fade is over: nothing left to hold
+    assert curriculum.gate_height is None and not curriculum.gate_armed
+    curriculum.observe_episode_ends(torch.tensor([0.6]))
+    curriculum.observe_episode_ends(torch.tensor([0.0] * 8))
+    curriculum.step()  # armed and below, but the fade is over: nothing left to hold
     assert curriculum.fade_steps == 11
     gate.min_final_base_height = 0.0  # off: the steps alone
     curriculum.load_state_dict({"steps": 0})
@@ -176,16 +180,17 @@ def test_the_fade_gate_holds_the_fades_while_the_mean_final_height_is_low_and_no
     assert curriculum.fade_steps == 1 and curriculum.gate_height is None
 
 
-@pytest.mark.parametrize("threshold, fade_steps", [(5.0, 10), (0.01, 30)])
-def test_the_env_feeds_the_gate_the_final_heights_of_its_episodes(threshold, fade_steps):
+@pytest.mark.parametrize("threshold, armed, fade_steps", [(5.0, True, 10), (5.0, False, 30), (0.01, False, 30)])
+def test_the_env_feeds_the_gate_the_final_heights_of_its_episodes(threshold, armed, fade_steps):
     env = make_env(num_envs=2, env__episode_length_s=0.1, curriculum__steps=1000,
                    curriculum__fade_gate__min_final_base_height=threshold)
+    env.curriculum.gate_armed = armed  # as if the mean had reached the threshold earlier in training
     ends = []
     for _ in range(30):  # three episodes of 10 steps in each env
         _, _, done, extras = env.step(torch.zeros(2, 18))
         if done.any():
             ends.append((extras["episode_end"]["final_base_height"], extras["log"]))
-    # 5 m is never reached: from the first episode's end the fade is held
+    # 5 m is never reached: an armed gate holds the fade from the first episode's end, an unarmed one never arms
     assert env.curriculum.steps == 30 and env.curriculum.fade_steps == fade_steps
     assert len(ends) == 3 and all(len(heights) == 2 for heights, _ in ends)
     assert float(ends[0][1]["Curriculum/gate_base_height"]) == pytest.approx(float(ends[0][0].mean()))

@@ -164,7 +164,7 @@ def test_a_fixed_schedule_resumes_at_the_configs_rate_not_the_checkpoints(tmp_pa
 
 
 def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(tmp_path):
-    # a fade gate no episode can open (5 m) holds the fade from the first episode's end: its state must come back too
+    # a fade gate (5 m: never armed) keeps a mean of the ended episodes' heights: it must come back too
     args = ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
             *[a for o in [*SHORT, "env.curriculum.fade_gate.min_final_base_height=5.0"] for a in ("--override", o)]]
     run = train.main([*args, "--max_iterations", "2"])
@@ -174,6 +174,7 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     runner.load(f"{run}/model_1.pt")
     assert runner.current_learning_iteration == 2  # model_1.pt: after iteration 1; the next one is 2
     assert runner.env.curriculum.steps == 40
+    assert first["infos"]["env_state"]["curriculum"]["gate_height"] is not None
     assert runner.env.curriculum.state_dict() == first["infos"]["env_state"]["curriculum"]  # the gate's mean too
     assert runner.alg.learning_rate == first["infos"]["learning_rate"]
     assert torch.equal(runner.env.generator.get_state(), first["infos"]["env_state"]["generator"])
@@ -188,7 +189,6 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     for key in ("steps", "held_steps"):
         assert second["infos"]["env_state"]["curriculum"][key] == uninterrupted["infos"]["env_state"]["curriculum"][key]
     assert second["infos"]["env_state"]["curriculum"]["steps"] == 3 * 20
-    assert 0 < second["infos"]["env_state"]["curriculum"]["held_steps"] < 3 * 20
 
 
 def test_a_resume_trains_on_with_the_checkpoints_configs_and_its_overrides_not_todays_defaults(tmp_path):

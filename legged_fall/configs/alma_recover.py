@@ -210,7 +210,8 @@ class AlmaRecoverCfg(BaseConfig):
 
         class fade_gate:
             """Holds the fades (the first and standup_fade) while the running mean final base height of the training
-            episodes is below min_final_base_height; 0: off, the fades follow the steps alone. On corrected_fresh
+            episodes is back below min_final_base_height, once it has reached it (so the slow start of a run is not
+            held); 0: off, the fades follow the steps alone. On corrected_fresh
             (seed 1) that mean fell from 0.56 m at 2200 to 0.29 m at 2500 as the righting torque faded, and the run
             lay on for a thousand iterations; the runs that stood up dipped to 0.53 m at the lowest (means of 100
             iterations). Not yet measured as part of the recipe."""

@@ -18,7 +18,8 @@ class FadingCurriculum:
     end, and holds them there; the late_falls section, held throughout, draws a share of the falls with the actuators
     off longer; the hard_falls section, held throughout, replays a share of the falls the policy rose from late.
     The fade_gate section, where on, holds the fades' progress while the running mean final base height of the
-    training episodes is below its threshold: the aids fade no faster than the policy learns to do without them.
+    training episodes is back below its threshold after it first reached it: the aids fade no faster than the
+    policy learns to do without them, and a run whose policy keeps up fades on the steps alone.
     steps = 0 turns every aid off (the paper's task).
     """
 
@@ -27,6 +28,7 @@ class FadingCurriculum:
         self.steps = 0
         self.held_steps = 0  # steps at which the fade gate held the fades
         self.gate_height: float | None = None  # running mean final base height of the training episodes (m)
+        self.gate_armed = False  # whether that mean has reached the gate's threshold once
 
     @property
     def fade_steps(self) -> int:
@@ -44,15 +46,17 @@ class FadingCurriculum:
         mean = float(final_base_height.mean())
         if self.gate_height is None:
             self.gate_height = mean
-            return
-        # an exponential mean over about fade_gate.episodes episodes, however many end in one step
-        weight = 1.0 - (1.0 - 1.0 / self.cfg.fade_gate.episodes) ** len(final_base_height)
-        self.gate_height += weight * (mean - self.gate_height)
+        else:
+            # an exponential mean over about fade_gate.episodes episodes, however many end in one step
+            weight = 1.0 - (1.0 - 1.0 / self.cfg.fade_gate.episodes) ** len(final_base_height)
+            self.gate_height += weight * (mean - self.gate_height)
+        self.gate_armed |= self.gate_height >= self._gate_threshold()
 
     def gate_holds(self) -> bool:
-        """Whether the gate holds the fades now: a fade in progress and the policy's mean final height below it."""
+        """Whether the gate holds the fades now: a fade in progress and the policy's mean final height fallen back
+        below the threshold."""
         threshold = self._gate_threshold()
-        if threshold <= 0 or self.gate_height is None or self.gate_height >= threshold:
+        if not self.gate_armed or threshold <= 0 or self.gate_height is None or self.gate_height >= threshold:
             return False
         return any(start <= self.fade_steps < end for start, end, _ in self._fades())
 
@@ -113,10 +117,12 @@ class FadingCurriculum:
         self.steps += 1
 
     def state_dict(self) -> dict:
-        return {"steps": self.steps, "held_steps": self.held_steps, "gate_height": self.gate_height}
+        return {"steps": self.steps, "held_steps": self.held_steps, "gate_height": self.gate_height,
+                "gate_armed": self.gate_armed}
 
     def load_state_dict(self, state: dict) -> None:
         self.steps = int(state["steps"])
         # checkpoints from before the gate: never held
         self.held_steps = int(state.get("held_steps", 0))
         self.gate_height = state.get("gate_height")
+        self.gate_armed = bool(state.get("gate_armed", False))
