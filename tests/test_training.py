@@ -8,10 +8,13 @@ import yaml
 from rsl_rl.extensions import Symmetry
 
 import legged_fall.tasks  # noqa: F401
+from legged_fall import ROOT_DIR
 from legged_fall.configs.base_config import to_dict
+from legged_fall.playback import env_cfg_from_checkpoint
 from legged_fall.registry import make_cfgs, make_env
 from legged_fall.scripts import learning_curve, train
 from legged_fall.training import make_evaluator, rsl_rl_cfg
+from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
 from rsl_rl_ext.symmetry import SharedForwardSymmetry
 from rsl_rl_ext.value_error import EpisodeValueError
@@ -189,6 +192,14 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     for key in ("steps", "held_steps"):
         assert second["infos"]["env_state"]["curriculum"][key] == uninterrupted["infos"]["env_state"]["curriculum"][key]
     assert second["infos"]["env_state"]["curriculum"]["steps"] == 3 * 20
+
+
+def test_a_checkpoint_older_than_the_fade_gate_resumes_and_replays_without_it():
+    older = read_checkpoint(ROOT_DIR / "resources/policies/alma_recover/in_training/corrected_fresh/resumed3300/"
+                            "model_3500.pt", expected_task="alma_recover")
+    assert "fade_gate" not in older["infos"]["env_cfg"]["curriculum"]
+    assert env_cfg_from_checkpoint("alma_recover", older["infos"]).curriculum.fade_gate.min_final_base_height == 0.0
+    assert make_cfgs("alma_recover")[0].curriculum.fade_gate.min_final_base_height == 0.5  # today's default
 
 
 def test_a_resume_trains_on_with_the_checkpoints_configs_and_its_overrides_not_todays_defaults(tmp_path):

@@ -9,7 +9,8 @@ from resources.robots import alma
 
 # fields added with a default that changes what an older checkpoint did, and the value it was trained with (paths
 # from the env or train root): a checkpoint whose configs lack one is replayed, evaluated and resumed with that value
-BEFORE_FIELD_EXISTED = {"env.control.turning_joints": [], "train.runner.stages": []}
+BEFORE_FIELD_EXISTED = {"env.control.turning_joints": [], "train.runner.stages": [],
+                        "env.curriculum.fade_gate.min_final_base_height": 0.0}
 
 
 class AlmaRecoverCfg(BaseConfig):
@@ -211,12 +212,15 @@ class AlmaRecoverCfg(BaseConfig):
         class fade_gate:
             """Holds the fades (the first and standup_fade) while the running mean final base height of the training
             episodes is back below min_final_base_height, once it has reached it (so the slow start of a run is not
-            held); 0: off, the fades follow the steps alone. On corrected_fresh
-            (seed 1) that mean fell from 0.56 m at 2200 to 0.29 m at 2500 as the righting torque faded, and the run
-            lay on for a thousand iterations; the runs that stood up dipped to 0.53 m at the lowest (means of 100
-            iterations). Not yet measured as part of the recipe."""
+            held); 0: off, the fades follow the steps alone. Without it corrected_fresh (seed 1, the model corrected
+            in session 41) lay on after the first fade's end: that mean fell from 0.56 m at 2200 to 0.29 m at 2500 as
+            the righting torque faded (0.062 in-training success at 2800, 0.023 at 3500). Resumed from its 2000 with
+            the gate at 0.5 m, the gate held the fade at 0.953 (28 Nm) for about 96 iterations and the run stood up:
+            0.492 at 2600, 0.727 at 2800, 0.760 on 512 falls at 2900 (in_training/corrected_gate2000/). The runs that
+            stood up without it dipped to 0.53 m at the lowest (means of 100 iterations): it would not have held them
+            for long, if at all. One seed; not yet run from iteration 0."""
 
-            min_final_base_height = 0.0  # m
+            min_final_base_height = 0.5  # m
             episodes = 1000  # the mean's horizon: about 50 iterations of 256 envs
 
         class light_penalties:
