@@ -150,23 +150,28 @@ def test_the_fade_gate_holds_the_fades_once_the_mean_final_height_falls_back_and
     light = SimpleNamespace(until=3, weight=0.1, terms=["joint_velocity"])
     cfg = SimpleNamespace(steps=10, fade_start=0, righting_torque=100.0, fade_gate=gate, light_penalties=light)
     curriculum = FadingCurriculum(cfg)
+    curriculum.observe_episode_ends(torch.tensor([0.9]))
+    curriculum.step()  # above the threshold, but over 1 of the mean's 4 episodes: not armed
     curriculum.observe_episode_ends(torch.tensor([0.3, 0.3]))
-    curriculum.step()  # below the threshold, but the mean has never reached it: the fade goes on
-    assert curriculum.fade_steps == 1 and not curriculum.gate_armed
-    # two episodes at 0.8 m move a mean over 4 by 1 - (3/4)^2 of the way: 0.3 + 0.4375 * 0.5 = 0.519 >= 0.5
+    curriculum.step()  # the plain mean of 3 episodes, 0.5: still short of the horizon
+    assert curriculum.gate_height == pytest.approx(0.5) and not curriculum.gate_armed
+    assert curriculum.fade_steps == 2
+    # past the horizon the mean is exponential: two episodes at 0.8 m move it 1 - (3/4)^2 = 0.4375 of the way
     curriculum.observe_episode_ends(torch.tensor([0.8, 0.8]))
-    assert curriculum.gate_height == pytest.approx(0.51875) and curriculum.gate_armed
+    assert curriculum.gate_height == pytest.approx(0.63125) and curriculum.gate_armed
     curriculum.step()
-    curriculum.observe_episode_ends(torch.tensor([0.1, 0.1]))  # back below: 0.51875 - 0.4375 * 0.41875
+    curriculum.observe_episode_ends(torch.tensor([0.1, 0.1]))  # back below: 0.63125 - 0.4375 * 0.53125
     for _ in range(3):
         curriculum.step()
-    assert curriculum.steps == 5 and curriculum.fade_steps == 2
-    assert curriculum.value("righting_torque") == pytest.approx(80.0)
+    assert curriculum.steps == 6 and curriculum.fade_steps == 3
+    assert curriculum.value("righting_torque") == pytest.approx(70.0)
     assert curriculum.term_scale("joint_velocity", 1.0) == 1.0  # the light penalties count every step
     resumed = FadingCurriculum(cfg)
     resumed.load_state_dict(curriculum.state_dict())
-    assert (resumed.steps, resumed.fade_steps, resumed.gate_armed) == (5, 2, True)
-    assert resumed.gate_height == pytest.approx(0.51875 - 0.4375 * 0.41875)
+    assert (resumed.steps, resumed.fade_steps, resumed.gate_episodes, resumed.gate_armed) == (6, 3, 7, True)
+    assert resumed.gate_height == pytest.approx(0.63125 - 0.4375 * 0.53125)
+    resumed.load_state_dict({"steps": 6, "held_steps": 3, "gate_height": 0.4})  # a gate from before the count
+    assert resumed.gate_episodes == 4  # its mean was exponential already
     curriculum.load_state_dict({"steps": 10})  # a checkpoint from before the gate: never held, mean unknown
     assert curriculum.gate_height is None and not curriculum.gate_armed
     curriculum.observe_episode_ends(torch.tensor([0.6]))

@@ -211,14 +211,16 @@ class AlmaRecoverCfg(BaseConfig):
 
         class fade_gate:
             """Holds the fades (the first and standup_fade) while the running mean final base height of the training
-            episodes is back below min_final_base_height, once it has reached it (so the slow start of a run is not
-            held); 0: off, the fades follow the steps alone. Without it corrected_fresh (seed 1, the model corrected
-            in session 41) lay on after the first fade's end: that mean fell from 0.56 m at 2200 to 0.29 m at 2500 as
-            the righting torque faded (0.062 in-training success at 2800, 0.023 at 3500). Resumed from its 2000 with
-            the gate at 0.5 m, the gate held the fade at 0.953 (28 Nm) for about 96 iterations and the run stood up:
-            0.492 at 2600, 0.727 at 2800, 0.760 on 512 falls at 2900 (in_training/corrected_gate2000/). The runs that
-            stood up without it dipped to 0.53 m at the lowest (means of 100 iterations): it would not have held them
-            for long, if at all. One seed; not yet run from iteration 0."""
+            episodes is back below min_final_base_height, once that mean, over its full horizon, has reached it (so
+            the slow start of a run is not held); 0: off, the fades follow the steps alone. Without it
+            corrected_fresh (seed 1, the model corrected in session 41) lay on after the first fade's end: that mean
+            fell from 0.56 m at 2200 to 0.29 m at 2500 as the righting torque faded (0.062 in-training success at
+            2800, 0.023 at 3500). Resumed from its 2000 with the gate at 0.5 m, the gate held the fade at 0.953
+            (28 Nm) for about 96 iterations and the run stood up: 0.492 at 2600, 0.727 at 2800, 0.760 on 512 falls
+            at 2900 (in_training/corrected_gate2000/). Replayed on corrected_fresh's logged heights, the gate arms
+            at 507 and first holds at 2428, so from iteration 0 it leaves that run as it was until then. The runs
+            that stood up without it dipped to 0.53 m at the lowest (means of 100 iterations): it would not have
+            held them for long, if at all. One seed."""
 
             min_final_base_height = 0.5  # m
             episodes = 1000  # the mean's horizon: about 50 iterations of 256 envs

@@ -18,8 +18,9 @@ class FadingCurriculum:
     end, and holds them there; the late_falls section, held throughout, draws a share of the falls with the actuators
     off longer; the hard_falls section, held throughout, replays a share of the falls the policy rose from late.
     The fade_gate section, where on, holds the fades' progress while the running mean final base height of the
-    training episodes is back below its threshold after it first reached it: the aids fade no faster than the
-    policy learns to do without them, and a run whose policy keeps up fades on the steps alone.
+    training episodes is back below its threshold after it first reached it, as a mean over its full horizon of
+    episodes: the aids fade no faster than the policy learns to do without them, and a run whose policy keeps up
+    fades on the steps alone.
     steps = 0 turns every aid off (the paper's task).
     """
 
@@ -28,7 +29,8 @@ class FadingCurriculum:
         self.steps = 0
         self.held_steps = 0  # steps at which the fade gate held the fades
         self.gate_height: float | None = None  # running mean final base height of the training episodes (m)
-        self.gate_armed = False  # whether that mean has reached the gate's threshold once
+        self.gate_episodes = 0  # training episodes folded into that mean
+        self.gate_armed = False  # whether that mean, over its full horizon, has reached the gate's threshold once
 
     @property
     def fade_steps(self) -> int:
@@ -43,14 +45,16 @@ class FadingCurriculum:
         """Fold the final base heights of the training episodes just ended at the horizon into the gate's mean."""
         if self._gate_threshold() <= 0 or len(final_base_height) == 0:
             return
+        ended, horizon = len(final_base_height), self.cfg.fade_gate.episodes
+        self.gate_episodes += ended
+        # the plain mean of the episodes so far until they fill the horizon, then an exponential mean over about
+        # that many, however many end in one step
+        weight = max(ended / self.gate_episodes, 1.0 - (1.0 - 1.0 / horizon) ** ended)
         mean = float(final_base_height.mean())
-        if self.gate_height is None:
-            self.gate_height = mean
-        else:
-            # an exponential mean over about fade_gate.episodes episodes, however many end in one step
-            weight = 1.0 - (1.0 - 1.0 / self.cfg.fade_gate.episodes) ** len(final_base_height)
-            self.gate_height += weight * (mean - self.gate_height)
-        self.gate_armed |= self.gate_height >= self._gate_threshold()
+        self.gate_height = mean if self.gate_height is None else self.gate_height + weight * (mean - self.gate_height)
+        # armed only over a full horizon: the first episodes of a run end higher (0.55 m at corrected_fresh's
+        # iteration 0) than those of its slow start (0.36-0.48 m to about 500), which it would otherwise hold
+        self.gate_armed |= self.gate_episodes >= horizon and self.gate_height >= self._gate_threshold()
 
     def gate_holds(self) -> bool:
         """Whether the gate holds the fades now: a fade in progress and the policy's mean final height fallen back
@@ -118,11 +122,14 @@ class FadingCurriculum:
 
     def state_dict(self) -> dict:
         return {"steps": self.steps, "held_steps": self.held_steps, "gate_height": self.gate_height,
-                "gate_armed": self.gate_armed}
+                "gate_episodes": self.gate_episodes, "gate_armed": self.gate_armed}
 
     def load_state_dict(self, state: dict) -> None:
         self.steps = int(state["steps"])
         # checkpoints from before the gate: never held
         self.held_steps = int(state.get("held_steps", 0))
         self.gate_height = state.get("gate_height")
+        # checkpoints from before the count kept an exponential mean already: a full horizon
+        full = 0 if self.gate_height is None else self.cfg.fade_gate.episodes
+        self.gate_episodes = int(state.get("gate_episodes", full))
         self.gate_armed = bool(state.get("gate_armed", False))
