@@ -202,6 +202,18 @@ def test_a_checkpoint_older_than_the_fade_gate_resumes_and_replays_without_it():
     assert make_cfgs("alma_recover")[0].curriculum.fade_gate.min_final_base_height == 0.5  # today's default
 
 
+def test_the_default_fade_gate_replayed_holds_the_run_that_lay_and_not_the_runs_that_stood_up(capsys):
+    from benchmarks import fade_gate_replay
+
+    runs = ROOT_DIR / "resources/policies/alma_recover/in_training"
+    lay = fade_gate_replay.main(["--run", str(runs / "corrected_fresh"), str(runs / "corrected_fresh/resumed500")])
+    # one iteration at its arming (the mean about 0.5 m), then near the first fade's end
+    assert lay["armed_at"] == 505 and [first for first, _ in lay["spans"]] == [506, 2428]
+    stood = fade_gate_replay.main(["--run", str(runs / "turns_fresh"), str(runs / "turns_fresh/resumed3100")])
+    assert stood["armed_at"] is not None and stood["spans"] == []
+    assert "armed at iteration 414" in capsys.readouterr().out
+
+
 def test_a_resume_trains_on_with_the_checkpoints_configs_and_its_overrides_not_todays_defaults(tmp_path):
     args = ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
             *[a for o in SHORT for a in ("--override", o)]]

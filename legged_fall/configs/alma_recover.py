@@ -217,10 +217,10 @@ class AlmaRecoverCfg(BaseConfig):
             fell from 0.56 m at 2200 to 0.29 m at 2500 as the righting torque faded (0.062 in-training success at
             2800, 0.023 at 3500). Resumed from its 2000 with the gate at 0.5 m, the gate held the fade at 0.953
             (28 Nm) for about 96 iterations and the run stood up: 0.492 at 2600, 0.727 at 2800, 0.760 on 512 falls
-            at 2900 (in_training/corrected_gate2000/). Replayed on corrected_fresh's logged heights, the gate arms
-            at 507 and first holds at 2428, so from iteration 0 it leaves that run as it was until then. The runs
-            that stood up without it dipped to 0.53 m at the lowest (means of 100 iterations): it would not have
-            held them for long, if at all. One seed."""
+            at 2900 (in_training/corrected_gate2000/). Replayed on the logged heights (benchmarks.fade_gate_replay),
+            it arms at 505 on corrected_fresh, holds one iteration there and next at 2428: from iteration 0 it
+            leaves that run as it was to about where the probe's gate held it. On the runs that stood up without it
+            it holds 0 iterations (turns_fresh, armclear_fresh, both seed 2) or 6 (staged_fresh, seed 1, at 453)."""
 
             min_final_base_height = 0.5  # m
             episodes = 1000  # the mean's horizon: about 50 iterations of 256 envs
