@@ -23,6 +23,7 @@ from legged_fall.evaluation.controllers import PolicyController
 from legged_fall.evaluation.run import evaluate_controller
 from legged_fall.registry import make_cfgs, make_cfgs_as_trained, make_env
 from legged_fall.stages import apply_stage, check_stages, segment_end, stage_after
+from legged_fall.utils.in_flight import InFlightMismatch
 from legged_fall.utils.runs import find_checkpoint, find_run, new_run_dir
 from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
@@ -104,35 +105,40 @@ def train(args: argparse.Namespace) -> Path:
     logs_root = Path(args.logs_dir) if args.logs_dir else LOGS_DIR
     env_cfg, train_cfg = resolve_cfgs(args)
     experiment = train_cfg.runner.experiment_name
-    resume_from, first = None, 0
+    resume_from, first, continue_episodes = None, 0, False
     if args.resume:  # find it before anything is built or written
         resume_from = (args.checkpoint if isinstance(args.checkpoint, Path)
                        else find_checkpoint(find_run(logs_root, experiment, args.load_run), args.checkpoint))
         checkpoint = read_checkpoint(resume_from, expected_task=args.task)
         env_cfg, train_cfg = resolve_cfgs(args, checkpoint)
         first = checkpoint["iter"] + 1
+        # a stage that trains on from the checkpoint starts fresh falls in the uninterrupted run too
+        continue_episodes = stage_after(train_cfg, checkpoint["iter"]) is None
     check_stages(env_cfg, train_cfg)
     run_dir = new_run_dir(logs_root, experiment, train_cfg.runner.run_name)
     end = first + train_cfg.runner.max_iterations
     config_suffix = ""
     while True:
-        runner = start_process(args.task, env_cfg, train_cfg, run_dir, args.device, resume_from, config_suffix)
+        runner, continues = start_process(args.task, env_cfg, train_cfg, run_dir, args.device, resume_from,
+                                          config_suffix, continue_episodes)
         stop = segment_end(train_cfg, first, end)
-        runner.learn(stop - first, init_at_random_ep_len=True)
+        runner.learn(stop - first, init_at_random_ep_len=not continues)
         if stop == end:
             return run_dir
         # the next stage trains on from the checkpoint just written, exactly as a resume with its fields would
         resume_from = run_dir / f"model_{stop - 1}.pt"
         apply_stage(env_cfg, train_cfg, stage_after(train_cfg, stop - 1))
-        config_suffix, first = f"_after_{stop - 1}", stop
+        config_suffix, first, continue_episodes = f"_after_{stop - 1}", stop, False
         del runner  # its env's simulator before the next one's
 
 
 def start_process(task: str, env_cfg: BaseConfig, train_cfg: BaseConfig, run_dir: Path, device: str,
-                  resume_from: Path | None, config_suffix: str) -> FallRunner:
+                  resume_from: Path | None, config_suffix: str, continue_episodes: bool = False
+                  ) -> tuple[FallRunner, bool]:
     """Seed, build the env and the runner and load resume_from, as a fresh train.py process would; a stage
     (config_suffix not "") goes on in its run's folder and writes its configs as env<suffix>.yaml and
-    train<suffix>.yaml."""
+    train<suffix>.yaml. With continue_episodes the env goes on with resume_from's episodes where they fit it;
+    returns the runner and whether it does."""
     seed_everything(train_cfg.seed)
     env = make_env(task, env_cfg, device=device, seed=train_cfg.seed)
     run_dir.mkdir(parents=True, exist_ok=bool(config_suffix))  # after the env: a failed start leaves no folder
@@ -142,7 +148,24 @@ def start_process(task: str, env_cfg: BaseConfig, train_cfg: BaseConfig, run_dir
     evaluator = make_evaluator(task, env_cfg, episodes, device) if episodes > 0 else None
     runner = FallRunner(env, rsl_rl_cfg(train_cfg), str(run_dir), device, task, to_dict(env_cfg), evaluator)
     runner.add_git_repo_to_log(__file__)
+    continues = False
     if resume_from is not None:
         print(f"resuming from {resume_from}")
-        runner.load(str(resume_from))
-    return runner
+        infos = runner.load(str(resume_from))
+        continues = continue_episodes and load_episodes(runner, infos)
+    return runner, continues
+
+
+def load_episodes(runner: FallRunner, infos: dict) -> bool:
+    """Go on with a checkpoint's episodes in flight where they fit the runner's env; otherwise say why fresh falls
+    start."""
+    if "episodes_in_flight" not in infos:
+        print("the checkpoint predates saved episodes: the resumed run starts fresh falls in every env")
+        return False
+    try:
+        runner.env.load_in_flight_state(infos["episodes_in_flight"])
+    except InFlightMismatch as err:
+        print(f"the checkpoint's episodes do not fit this env ({err}): the resumed run starts fresh falls")
+        return False
+    runner.load_episode_log(infos["episode_log"])
+    return True

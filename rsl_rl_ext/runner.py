@@ -13,7 +13,8 @@ from rsl_rl_ext.checkpoint import read_checkpoint
 
 
 class FallRunner(OnPolicyRunner):
-    """Stores the task, the resolved configs and the env's training state (curricula) in every checkpoint.
+    """Stores the task, the resolved configs, the env's training state (curricula) and its episodes in flight in
+    every checkpoint.
 
     With an evaluator, every checkpoint's policy is also scored (deterministic actions on fixed falls)
     and the figures are logged under Eval/ at its iteration.
@@ -33,7 +34,8 @@ class FallRunner(OnPolicyRunner):
 
     def save(self, path: str, infos: dict | None = None) -> None:
         infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.cfg,
-                 "env_state": self.env.training_state(),
+                 "env_state": self.env.training_state(), "episodes_in_flight": self.env.in_flight_state(),
+                 "episode_log": self._episode_log_state(),
                  # the adaptive schedule's rate lives outside the optimizer's state; actions sample torch's stream
                  "learning_rate": self.alg.learning_rate, "torch_rng_state": torch.get_rng_state()}
         tmp = f"{path}.tmp"
@@ -41,6 +43,20 @@ class FallRunner(OnPolicyRunner):
         os.replace(tmp, path)  # never leave a half-written checkpoint behind
         if self.evaluator is not None and self._evaluated_at != self.current_learning_iteration:
             self._evaluate()
+
+    def _episode_log_state(self) -> dict:
+        """The logger's windows of ended episodes and the sums of those in flight (Train/mean_reward's inputs)."""
+        log = self.logger
+        return {"rewbuffer": list(log.rewbuffer), "lenbuffer": list(log.lenbuffer),
+                "cur_reward_sum": log.cur_reward_sum.clone(), "cur_episode_length": log.cur_episode_length.clone()}
+
+    def load_episode_log(self, state: dict) -> None:
+        """Go on with a checkpoint's episode log, with the env's episodes in flight: the logged means follow too."""
+        log = self.logger
+        log.rewbuffer.extend(state["rewbuffer"])
+        log.lenbuffer.extend(state["lenbuffer"])
+        log.cur_reward_sum.copy_(state["cur_reward_sum"])
+        log.cur_episode_length.copy_(state["cur_episode_length"])
 
     def _evaluate(self) -> None:
         self._evaluated_at = self.current_learning_iteration

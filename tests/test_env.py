@@ -606,3 +606,39 @@ def test_the_same_seed_gives_the_same_numbers_in_two_processes():
     first = run(5, 0)
     assert first == run(5, 3)  # falls, randomisation, actuator draws and observation noise
     assert first != run(6, 0)
+
+
+def test_an_env_loaded_with_the_episodes_in_flight_steps_as_the_env_they_came_from():
+    # the curriculum's pull and righting torque on, randomised masses and friction, episodes past their resets
+    changes = {"curriculum__steps": 1000, "env__episode_length_s": 0.3}
+    env, other = make_env(num_envs=4, **changes), make_env(num_envs=4, **changes)
+    other.reseed(7)
+    other.reset()
+    actions = torch.Generator().manual_seed(0)
+    with torch.inference_mode():
+        for _ in range(40):
+            env.step(torch.rand(4, env.num_actions, generator=actions) - 0.5)
+    assert env._assisting and (env.episode_length_buf != other.episode_length_buf).any()
+    other.load_in_flight_state(env.in_flight_state())
+    other.load_training_state(env.training_state())
+    assert torch.equal(other.obs["policy"], env.obs["policy"])
+    with torch.inference_mode():
+        for _ in range(40):  # through resets: the next falls are drawn from the same streams
+            action = torch.rand(4, env.num_actions, generator=actions) - 0.5
+            obs, reward, _, _ = env.step(action)
+            other_obs, other_reward, _, _ = other.step(action)
+            assert torch.equal(other_obs["privileged"], obs["privileged"]) and torch.equal(other_reward, reward)
+
+
+def test_episodes_that_do_not_fit_the_env_raise_and_leave_it_as_it_was():
+    from legged_fall.utils.in_flight import InFlightMismatch
+
+    env, smaller = make_env(num_envs=4), make_env(num_envs=2)
+    before = env.in_flight_state()
+    with pytest.raises(InFlightMismatch, match="of 2 envs and this env has 4"):
+        env.load_in_flight_state(smaller.in_flight_state())
+    sea = make_env(num_envs=4, actuators__legs__model="sea")  # the same envs, other drive models
+    with pytest.raises(InFlightMismatch, match="actuators.legs holds"):
+        env.load_in_flight_state(sea.in_flight_state())
+    assert torch.equal(env.sim.in_flight_state()["qpos"], before["sim"]["qpos"])
+    assert torch.equal(env.actuators["legs"]._errors, before["actuators"]["legs"]["_errors"])

@@ -166,10 +166,12 @@ def test_a_fixed_schedule_resumes_at_the_configs_rate_not_the_checkpoints(tmp_pa
     assert fixed.alg.optimizer.param_groups[0]["lr"] == pytest.approx(2e-4)
 
 
-def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(tmp_path):
-    # a fade gate (5 m: never armed) keeps a mean of the ended episodes' heights: it must come back too
+def test_resume_goes_on_exactly_as_the_uninterrupted_run(tmp_path):
+    # a fade gate (5 m: never armed) keeps a mean of the ended episodes' heights: it must come back too; an
+    # evaluation at every save must not move the streams the training draws from
     args = ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
-            *[a for o in [*SHORT, "env.curriculum.fade_gate.min_final_base_height=5.0"] for a in ("--override", o)]]
+            *[a for o in [*SHORT, "env.curriculum.fade_gate.min_final_base_height=5.0", "train.runner.eval_episodes=4"]
+              for a in ("--override", o)]]
     run = train.main([*args, "--max_iterations", "2"])
     first = torch.load(f"{run}/model_1.pt", weights_only=False)
     assert first["infos"]["env_state"]["curriculum"]["steps"] == 2 * 20
@@ -184,14 +186,30 @@ def test_resume_restores_iteration_curriculum_learning_rate_and_random_streams(t
     assert torch.equal(torch.get_rng_state(), first["infos"]["torch_rng_state"])
     resumed = train.main([*args, "--max_iterations", "1", "--resume", "--load_run", run.split("/")[-1]])
     second = torch.load(f"{resumed}/model_2.pt", weights_only=False)
-    # the resumed run goes on with the next iteration: the label and the curriculum of the uninterrupted run's
+    # the resumed run goes on with the episodes in flight: its next iteration is the uninterrupted run's, bit for bit
     uninterrupted = torch.load(f"{train.main([*args, '--max_iterations', '3'])}/model_2.pt", weights_only=False)
     assert second["iter"] == uninterrupted["iter"] == 2
-    # the counters of the uninterrupted run's; the gate's mean, of the episodes ended since, differs as the
-    # resumed run starts fresh falls in every env
-    for key in ("steps", "held_steps"):
-        assert second["infos"]["env_state"]["curriculum"][key] == uninterrupted["infos"]["env_state"]["curriculum"][key]
+    for key in ("actor_state_dict", "critic_state_dict"):
+        for name, value in uninterrupted[key].items():
+            assert torch.equal(second[key][name], value), f"{key}.{name}"
+    assert second["infos"]["env_state"]["curriculum"] == uninterrupted["infos"]["env_state"]["curriculum"]
     assert second["infos"]["env_state"]["curriculum"]["steps"] == 3 * 20
+    assert torch.equal(second["infos"]["torch_rng_state"], uninterrupted["infos"]["torch_rng_state"])
+    assert torch.equal(second["infos"]["episodes_in_flight"]["sim"]["qpos"],
+                       uninterrupted["infos"]["episodes_in_flight"]["sim"]["qpos"])
+    log, uninterrupted_log = second["infos"]["episode_log"], uninterrupted["infos"]["episode_log"]
+    assert log["rewbuffer"] == uninterrupted_log["rewbuffer"] and len(log["rewbuffer"]) >= 8  # Train/mean_reward
+    assert torch.equal(log["cur_reward_sum"], uninterrupted_log["cur_reward_sum"])
+
+
+def test_a_resume_with_other_num_envs_starts_fresh_falls_and_says_why(tmp_path, capsys):
+    args = ["--task=alma_recover", "--logs_dir", str(tmp_path), *[a for o in SHORT for a in ("--override", o)]]
+    run = train.main([*args, "--max_iterations", "1"])
+    resumed = train.main([*args, "--max_iterations", "1", "--num_envs", "8", "--resume", "--load_run",
+                          run.split("/")[-1]])
+    assert "do not fit this env" in capsys.readouterr().out
+    checkpoint = torch.load(f"{resumed}/model_1.pt", weights_only=False)
+    assert checkpoint["infos"]["episodes_in_flight"]["sim"]["qpos"].shape[0] == 8
 
 
 def test_a_checkpoint_older_than_the_fade_gate_resumes_and_replays_without_it():

@@ -51,6 +51,13 @@ class JointActuators:
         for _, actuator in self.groups.values():
             actuator.reset(env_ids)
 
+    def in_flight_state(self) -> dict:
+        return {name: actuator.in_flight_state() for name, (_, actuator) in self.groups.items()}
+
+    def load_in_flight_state(self, state: dict) -> None:
+        for name, (_, actuator) in self.groups.items():
+            actuator.load_in_flight_state(state[name])
+
 
 __all__ = ["ACTUATOR_MODELS", "Actuator", "ActuatorNet", "DelayedFrictionPD", "IdealPD", "JointActuators", "SEADrive",
            "SEAParams", "make_actuator", "torque_speed_limits"]

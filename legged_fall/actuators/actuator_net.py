@@ -20,6 +20,8 @@ def resolve_network_path(path: str | Path) -> Path:
 class ActuatorNet(Actuator):
     """Torque from the TorchScript actuator network, one batched call for all envs and joints per step."""
 
+    in_flight = ("_errors", "_velocities", "_ptr")
+
     def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
                  network: torch.jit.ScriptModule, torque_limit: float, velocity_limit: float,
                  stall_torque: float | None, joint_friction: float = 0.0) -> None:

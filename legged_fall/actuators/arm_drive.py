@@ -20,6 +20,8 @@ class DelayedFrictionPD(IdealPD):
     fails the 0.01 rad/s stillness test. The envelope bounds the drive torque.
     """
 
+    in_flight = ("friction", "delay_steps", "_targets", "_ptr", "_fresh")
+
     def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
                  kp: float, kd: float, torque_limit: float, velocity_limit: float,
                  stall_torque: float | None = None, friction_range: tuple[float, float] = (0.0, 0.0),

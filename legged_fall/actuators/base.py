@@ -6,9 +6,11 @@ from abc import ABC, abstractmethod
 
 import torch
 
+from legged_fall.utils.in_flight import InFlight
 
-class Actuator(ABC):
-    """Torque model for one joint group (legs or arm) of every environment, with per-env state."""
+
+class Actuator(InFlight, ABC):
+    """Torque model for one joint group (legs or arm) of every environment, with per-env state (in_flight)."""
 
     # Dry friction (Nm) that the simulator's constraint solver applies at these joints (MuJoCo frictionloss), one
     # value or (N, J) per env: stiction that a model's torque cannot hold, as a torque computed once per step

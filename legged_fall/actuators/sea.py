@@ -65,6 +65,8 @@ class SEADrive(Actuator):
     policy meets the same limits whichever drive model runs; without one it is the raw spring torque.
     """
 
+    in_flight = ("rotor_pos", "rotor_vel", "_targets", "_ptr", "_fresh")
+
     def __init__(self, num_envs: int, joint_names: tuple[str, ...], dt: float, device: torch.device | str,
                  params: SEAParams | None = None, envelope: tuple[float, float, float | None] | None = None) -> None:
         super().__init__(num_envs, joint_names, dt, device)

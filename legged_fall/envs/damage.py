@@ -9,10 +9,14 @@ from __future__ import annotations
 import torch
 
 from legged_fall.sim.batched import BatchedSim
+from legged_fall.utils.in_flight import InFlight
 
 
-class DamageMeter:
+class DamageMeter(InFlight):
     """Per-env damage quantities of the last policy step over the bodies of B, in the units of the rewards."""
+
+    # the rest is cleared or overwritten by each policy step before it is read
+    in_flight = ("masses", "last_net_impulse")
 
     def __init__(self, sim: BatchedSim, decimation: int, device: torch.device) -> None:
         self.sim = sim

@@ -16,17 +16,23 @@ from legged_fall.envs.joint_turns import JointTurns, match_joints
 from legged_fall.envs.observations import compute_observations
 from legged_fall.envs.randomization import DomainRandomization
 from legged_fall.sim.batched import BatchedSim
+from legged_fall.utils.in_flight import InFlight, InFlightMismatch, check_fits, snapshot
 from legged_fall.utils.math import projected_gravity, quat_rotate, uniform
 from resources.robots import get_robot
 from resources.robots.spec import RobotSpec
 
 
-class FallRecoveryEnv(VecEnv):
+class FallRecoveryEnv(InFlight, VecEnv):
     """Random falls with the actuators off for a while, then the policy drives the robot to the horizon.
 
     The horizon is a true terminal (done without time_outs: never bootstrapped); only an environment
     reset because its simulation went unstable is reported as a time-out.
     """
+
+    # the env's own buffers that a policy step reads of the steps before; its components list theirs
+    in_flight = ("episode_length_buf", "disabled_steps", "last_actions", "robot_weight", "fall_qpos", "fall_qvel",
+                 "last_low_step", "steps_since_reset", "_assisting", "unstable_resets")
+    in_flight_components = ("randomization", "actuators", "damage", "joint_turns", "rewards")
 
     def __init__(self, cfg: AlmaRecoverCfg, device: str = "cpu", seed: int = 0) -> None:
         self.cfg = cfg
@@ -342,6 +348,28 @@ class FallRecoveryEnv(VecEnv):
         self.randomization.generator.set_state(state["randomization_generator"])
         if "hard_falls" in state:  # checkpoints from before the pool start it empty
             self.hard_falls.load_state_dict(state["hard_falls"])
+
+    def in_flight_state(self) -> dict:
+        """The episodes under way: a resumed training that loads them goes on as the uninterrupted run would have.
+
+        With training_state() and the runner's checkpoint it is everything the next step reads.
+        """
+        return {"env": super().in_flight_state(), "sim": self.sim.in_flight_state(),
+                "observations": snapshot(self.obs.to_dict()),
+                **{name: getattr(self, name).in_flight_state() for name in self.in_flight_components}}
+
+    def load_in_flight_state(self, state: dict) -> None:
+        """Go on with the saved episodes; InFlightMismatch, before anything changes, if they do not fit this env."""
+        saved_envs = len(state["env"]["episode_length_buf"])
+        if saved_envs != self.num_envs:
+            raise InFlightMismatch(f"the episodes are of {saved_envs} envs and this env has {self.num_envs}")
+        check_fits(state, self.in_flight_state())
+        self.sim.load_in_flight_state(state["sim"])
+        self._refresh_state()  # the joint turns' update in it is overwritten by their saved state
+        for name in self.in_flight_components:
+            getattr(self, name).load_in_flight_state(state[name])
+        super().load_in_flight_state(state["env"])
+        self.obs = TensorDict(snapshot(state["observations"]), batch_size=[self.num_envs], device=self.device)
 
     def reseed(self, seed: int) -> None:
         """Make the next reset draw the falls, drive parameters and model randomisation of `seed`."""

@@ -14,6 +14,8 @@ import re
 
 import torch
 
+from legged_fall.utils.in_flight import InFlight
+
 
 def match_joints(patterns: list[str], joint_names: tuple[str, ...]) -> torch.Tensor:
     """(J,) bool: the joints whose name fully matches one of the regular expressions (".*_KFE")."""
@@ -24,8 +26,10 @@ def match_joints(patterns: list[str], joint_names: tuple[str, ...]) -> torch.Ten
     return torch.tensor(mask, dtype=torch.bool)
 
 
-class JointTurns:
+class JointTurns(InFlight):
     """The turn k of each env's joint references, default + 2 pi k; zero for the joints that do not turn."""
+
+    in_flight = ("turns", "reference")
 
     def __init__(self, default: torch.Tensor, limits: torch.Tensor, turning: torch.Tensor, hysteresis: float,
                  num_envs: int) -> None:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import torch
 
 from legged_fall.configs.base_config import to_dict
+from legged_fall.utils.in_flight import InFlight
 
 if TYPE_CHECKING:
     from legged_fall.envs.fall_recovery_env import FallRecoveryEnv
@@ -22,8 +23,10 @@ def capped_excess(value: torch.Tensor, threshold: float, cap: float) -> torch.Te
     return (value - threshold).clamp(min=0.0, max=cap)
 
 
-class RecoveryRewards:
+class RecoveryRewards(InFlight):
     """Sums the active terms, each scaled by its weight times the policy step, and keeps per-term episode sums."""
+
+    in_flight = ("episode_sums",)
 
     def __init__(self, env: FallRecoveryEnv) -> None:
         self.env = env

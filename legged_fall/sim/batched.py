@@ -73,6 +73,8 @@ class BatchedSim:
         self._ctrl = self.batch.bind("ctrl")
         self._sensordata = self.batch.bind("sensordata")
         self._xfrc_applied = self.batch.bind("xfrc_applied")
+        self._time = self.batch.bind("time")
+        self._qacc_warmstart = self.batch.bind("qacc_warmstart")
         self._base_id = self.model.body(robot.base_body).id
         self._warned = self._instability_counts()
         self._gravity = torch.tensor(self.model.opt.gravity, device=self.device)
@@ -204,6 +206,24 @@ class BatchedSim:
         lift = np.where(depth > 0, depth + clearance, 0.0)
         self._qpos[ids, 2] += lift
         self.batch.forward(ids)
+        if self.device.type != "cpu":
+            self._copy_to_device()
+
+    # -- the episodes in flight -------------------------------------------------------------------
+    def in_flight_state(self) -> dict[str, torch.Tensor]:
+        """Copies of what the next step integrates from, float64 on the CPU: MuJoCo's physics state less the
+        controls (every step sets them) and of the applied forces only the base's (set_base_wrench's)."""
+        arrays = {"time": self._time, "qpos": self._qpos, "qvel": self._qvel, "qacc_warmstart": self._qacc_warmstart,
+                  "base_wrench": self._xfrc_applied[:, self._base_id]}
+        return {name: torch.from_numpy(array.copy()) for name, array in arrays.items()}
+
+    def load_in_flight_state(self, state: dict[str, torch.Tensor]) -> None:
+        """Restore in_flight_state()'s copies; the outputs (sensors, accelerations) follow at the next step."""
+        self._time[:] = state["time"].numpy()
+        self._qpos[:] = state["qpos"].numpy()
+        self._qvel[:] = state["qvel"].numpy()
+        self._qacc_warmstart[:] = state["qacc_warmstart"].numpy()
+        self._xfrc_applied[:, self._base_id] = state["base_wrench"].numpy()
         if self.device.type != "cpu":
             self._copy_to_device()
 
