@@ -336,7 +336,7 @@ class FallRecoveryEnv(InFlight, VecEnv):
     def training_state(self) -> dict:
         """What a resumed training needs of the env beyond its config: the curricula's progress, its random streams.
 
-        The episodes in flight are not part of it: a resumed run starts fresh falls in every env.
+        The episodes in flight are in_flight_state()'s: without them a resumed run starts fresh falls in every env.
         """
         return {"curriculum": self.curriculum.state_dict(), "generator": self.generator.get_state(),
                 "randomization_generator": self.randomization.generator.get_state(),
