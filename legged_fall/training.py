@@ -167,5 +167,5 @@ def load_episodes(runner: FallRunner, infos: dict) -> bool:
     except InFlightMismatch as err:
         print(f"the checkpoint's episodes do not fit this env ({err}): the resumed run starts fresh falls")
         return False
-    runner.load_episode_log(infos["episode_log"])
+    runner.load_episode_log_state(infos["episode_log"])
     return True

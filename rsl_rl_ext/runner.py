@@ -35,7 +35,7 @@ class FallRunner(OnPolicyRunner):
     def save(self, path: str, infos: dict | None = None) -> None:
         infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.cfg,
                  "env_state": self.env.training_state(), "episodes_in_flight": self.env.in_flight_state(),
-                 "episode_log": self._episode_log_state(),
+                 "episode_log": self.episode_log_state(),
                  # the adaptive schedule's rate lives outside the optimizer's state; actions sample torch's stream
                  "learning_rate": self.alg.learning_rate, "torch_rng_state": torch.get_rng_state()}
         tmp = f"{path}.tmp"
@@ -44,13 +44,13 @@ class FallRunner(OnPolicyRunner):
         if self.evaluator is not None and self._evaluated_at != self.current_learning_iteration:
             self._evaluate()
 
-    def _episode_log_state(self) -> dict:
+    def episode_log_state(self) -> dict:
         """The logger's windows of ended episodes and the sums of those in flight (Train/mean_reward's inputs)."""
         log = self.logger
         return {"rewbuffer": list(log.rewbuffer), "lenbuffer": list(log.lenbuffer),
                 "cur_reward_sum": log.cur_reward_sum.clone(), "cur_episode_length": log.cur_episode_length.clone()}
 
-    def load_episode_log(self, state: dict) -> None:
+    def load_episode_log_state(self, state: dict) -> None:
         """Go on with a checkpoint's episode log, with the env's episodes in flight: the logged means follow too."""
         log = self.logger
         log.rewbuffer.extend(state["rewbuffer"])

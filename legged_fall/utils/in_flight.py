@@ -46,6 +46,7 @@ class InFlight:
         return {name: snapshot(getattr(self, name)) for name in self.in_flight}
 
     def load_in_flight_state(self, state: dict) -> None:
-        """Restore in_flight_state()'s values (check_fits them first: a failed load must not leave half a state)."""
+        """Restore in_flight_state()'s values; the caller check_fits the whole state first (FallRecoveryEnv does), so
+        that a failed load leaves no half-restored env."""
         for name in self.in_flight:
             setattr(self, name, snapshot(state[name], getattr(self, name)))
