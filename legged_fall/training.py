@@ -42,6 +42,9 @@ def resolve_cfgs(args: argparse.Namespace, checkpoint: dict | None = None) -> tu
     else:
         infos = checkpoint["infos"]
         env_cfg, train_cfg = make_cfgs_as_trained(args.task, infos["env_cfg"], infos["train_cfg"])
+        if "seed" not in infos["train_cfg"] and args.seed is None:
+            print(f"the checkpoint predates its saved seed: the resume draws with the task's seed {train_cfg.seed} "
+                  "(--seed <the run's seed> to draw the run's falls at a stage or a fresh start)")
         stage = stage_after(train_cfg, checkpoint["iter"])
         if stage is not None:
             apply_stage(env_cfg, train_cfg, stage)
@@ -68,7 +71,7 @@ def rsl_rl_cfg(train_cfg: BaseConfig) -> dict:
     """The train config as the dict rsl-rl-lib's OnPolicyRunner reads: the runner section flattened into it."""
     cfg = to_dict(train_cfg)
     runner = cfg.pop("runner")
-    cfg.pop("seed")
+    # the seed rides along (rsl-rl-lib ignores it) so that a checkpoint holds it and a resume draws its run's falls
     return {**{k: v for k, v in runner.items() if k not in OWN_RUNNER_FIELDS}, **cfg}
 
 

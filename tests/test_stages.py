@@ -20,8 +20,8 @@ STAGE = ("train.runner.stages=[{after_iteration: 1, set: {env.env.num_envs: 24, 
          "train.algorithm.learning_rate: 2.0e-4, env.curriculum.late_falls.share: 0.5}}]")
 
 
-def _args(tmp_path: Path, overrides: list[str]) -> list[str]:
-    return ["--task=alma_recover", "--logs_dir", str(tmp_path), "--seed", "3",
+def _args(tmp_path: Path, overrides: list[str], seed: tuple[str, ...] = ("--seed", "3")) -> list[str]:
+    return ["--task=alma_recover", "--logs_dir", str(tmp_path), *seed,
             *[a for o in overrides for a in ("--override", o)]]
 
 
@@ -38,8 +38,9 @@ def test_a_staged_run_goes_on_after_its_checkpoint_exactly_as_a_resume_from_it(t
     assert after["infos"]["learning_rate"] == pytest.approx(2e-4)  # fixed: the adaptive rate is left behind
     assert yaml.safe_load((staged / "env_after_1.yaml").read_text())["env"]["num_envs"] == 24
     assert yaml.safe_load((staged / "env.yaml").read_text())["env"]["num_envs"] == 16
-    # a resume from the checkpoint before the stage starts the stage too, and gives the same iterations
-    resumed = Path(train.main([*_args(tmp_path, ["train.runner.eval_episodes=4"]), "--max_iterations", "2",
+    # a resume from the checkpoint before the stage starts the stage too, and gives the same iterations: its fresh
+    # falls are drawn with the run's seed, which the checkpoint holds
+    resumed = Path(train.main([*_args(tmp_path, ["train.runner.eval_episodes=4"], seed=()), "--max_iterations", "2",
                                "--resume", "--checkpoint", str(staged / "model_1.pt")]))
     assert yaml.safe_load((resumed / "env.yaml").read_text())["env"]["num_envs"] == 24
     again = _load(resumed / "model_3.pt")

@@ -244,6 +244,7 @@ def test_a_resume_trains_on_with_the_checkpoints_configs_and_its_overrides_not_t
     train_cfg = yaml.safe_load(Path(resumed, "train.yaml").read_text())
     assert env["control"]["turning_joints"] == [] and train_cfg["algorithm"]["desired_kl"] == 0.05
     assert env["env"]["num_envs"] == 16 and train_cfg["runner"]["num_steps_per_env"] == 20
+    assert train_cfg["seed"] == 3  # the run's, held by the checkpoint, not the task's default
     assert env["rewards"]["scales"]["base_height"] == 123.0  # an override on the resume changes the run on purpose
 
 
