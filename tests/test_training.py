@@ -13,7 +13,8 @@ from legged_fall.configs.base_config import to_dict
 from legged_fall.playback import env_cfg_from_checkpoint
 from legged_fall.registry import make_cfgs, make_env
 from legged_fall.scripts import learning_curve, train
-from legged_fall.training import make_evaluator, rsl_rl_cfg
+from legged_fall.training import make_evaluator, resolve_cfgs, rsl_rl_cfg
+from legged_fall.utils.cli import base_parser
 from rsl_rl_ext.checkpoint import read_checkpoint
 from rsl_rl_ext.runner import FallRunner
 from rsl_rl_ext.symmetry import SharedForwardSymmetry
@@ -218,6 +219,16 @@ def test_a_checkpoint_older_than_the_fade_gate_resumes_and_replays_without_it():
     assert "fade_gate" not in older["infos"]["env_cfg"]["curriculum"]
     assert env_cfg_from_checkpoint("alma_recover", older["infos"]).curriculum.fade_gate.min_final_base_height == 0.0
     assert make_cfgs("alma_recover")[0].curriculum.fade_gate.min_final_base_height == 0.5  # today's default
+
+
+def test_a_checkpoint_older_than_its_saved_seed_resumes_with_the_tasks_or_the_named_seed_and_says_so(capsys):
+    older = read_checkpoint(ROOT_DIR / "resources/policies/alma_recover/in_training/gate_fresh_seed2/resumed2100/"
+                            "model_4100.pt", expected_task="alma_recover")
+    parser = base_parser("")
+    _, task_seed = resolve_cfgs(parser.parse_args(["--task=alma_recover"]), older)
+    assert task_seed.seed == 1 and "predates its saved seed" in capsys.readouterr().out
+    _, named = resolve_cfgs(parser.parse_args(["--task=alma_recover", "--seed", "2"]), older)
+    assert named.seed == 2 and "predates" not in capsys.readouterr().out
 
 
 def test_the_default_fade_gate_replayed_holds_the_run_that_lay_and_not_the_runs_that_stood_up(capsys):
