@@ -242,9 +242,8 @@ class AlmaRecoverCfg(BaseConfig):
             such falls (the policy shipped before on the 2560 falls: 0.855 with the actuators off 1.2-1.5 s, 0.989
             below 0.3 s). Off in the first stage: the recipe's last stage (train.runner.stages) sets share 0.5 from
             4100, as the shipped policy's lineage had it (with the hips' and knees' turns switched on there too; 0.953
-            at 5500). Against a control without it, from the default command's seed-2 model_4100: 0.933 against
-            0.925 on 512 falls over 4200-4900, both drifting down after 4400 (in_training/gate_fresh_seed2/nolate4100/).
-            """
+            at 5500). Against a control without it from the default command's seed-2 model_4100, 0.933 against
+            0.925 on 512 falls over 4200-4900, both drifting after 4400 (in_training/gate_fresh_seed2/nolate4100/)."""
 
             share = 0.0
             from_s = 0.75
