@@ -314,15 +314,15 @@ class AlmaRecoverTrainCfg(BaseConfig):
     class runner:
         experiment_name = ""  # "": the task's name (logs/<task>/)
         run_name = ""
-        # iterations 0-5500 with the stages below; the shipped policy is model_5500 of the lineage they repeat (seed
-        # 2). On a resume, --max_iterations counts the iterations still to run (rsl_rl's)
+        # iterations 0-5500 with the stages below, as the shipped policy's lineage (seed 2) ran them before it went on
+        # to 7900 on the corrected model. On a resume, --max_iterations counts the iterations still to run (rsl_rl's)
         max_iterations = 5501
         # The recipe after its first stage: after model_<after_iteration>.pt the run goes on from that checkpoint as
         # a resume with these fields set would (dotted paths from the env or train root; they win over the flags
         # and overrides the run started with). The shipped lineage (resources/policies/alma_recover/README.md):
         # the first stage to 3700 (0.931 on the 2560 falls), the batch doubled and the actor's rate fixed at 1e-4 to
-        # 4100, then half the training falls late (curriculum.late_falls) to 5500 (0.953). Its first stage trained
-        # without the hips' and knees' whole turns, which came on at 4100.
+        # 4100, then half the training falls late (curriculum.late_falls) to 5500 (0.953 on the model before its
+        # correction). Its first stage trained without the hips' and knees' whole turns, which came on at 4100.
         stages = [
             {"after_iteration": 3700, "set": {"env.env.num_envs": 512, "train.algorithm.schedule": "fixed",
                                               "train.algorithm.learning_rate": 1e-4}},
