@@ -242,8 +242,9 @@ class AlmaRecoverCfg(BaseConfig):
             such falls (the policy shipped before on the 2560 falls: 0.855 with the actuators off 1.2-1.5 s, 0.989
             below 0.3 s). Off in the first stage: the recipe's last stage (train.runner.stages) sets share 0.5 from
             4100, as the shipped policy's lineage had it (with the hips' and knees' turns switched on there too; 0.953
-            at 5500). Against a control without it from the default command's seed-2 model_4100, 0.933 against
-            0.925 on 512 falls over 4200-4900, both drifting after 4400 (in_training/gate_fresh_seed2/nolate4100/)."""
+            at 5500 on the model before its correction). Against a control without it from the default command's
+            seed-2 model_4100, 0.933 against 0.925 on 512 falls over 4200-4900, both drifting after 4400
+            (in_training/gate_fresh_seed2/nolate4100/)."""
 
             share = 0.0
             from_s = 0.75
@@ -319,10 +320,10 @@ class AlmaRecoverTrainCfg(BaseConfig):
         max_iterations = 5501
         # The recipe after its first stage: after model_<after_iteration>.pt the run goes on from that checkpoint as
         # a resume with these fields set would (dotted paths from the env or train root; they win over the flags
-        # and overrides the run started with). The shipped lineage (resources/policies/alma_recover/README.md):
-        # the first stage to 3700 (0.931 on the 2560 falls), the batch doubled and the actor's rate fixed at 1e-4 to
-        # 4100, then half the training falls late (curriculum.late_falls) to 5500 (0.953 on the model before its
-        # correction). Its first stage trained without the hips' and knees' whole turns, which came on at 4100.
+        # and overrides the run started with). The shipped lineage on the model before its correction
+        # (resources/policies/alma_recover/README.md): the first stage to 3700 (0.931 on the 2560 falls), the batch
+        # doubled and the actor's rate fixed at 1e-4 to 4100, then half the training falls late (curriculum.late_falls)
+        # to 5500 (0.953). Its first stage trained without the hips' and knees' whole turns, which came on at 4100.
         stages = [
             {"after_iteration": 3700, "set": {"env.env.num_envs": 512, "train.algorithm.schedule": "fixed",
                                               "train.algorithm.learning_rate": 1e-4}},
