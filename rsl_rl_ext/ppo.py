@@ -48,12 +48,18 @@ class FallPPO(PPO):
 
     With mask_disabled_actions, the actions an env reports as without effect (extras["actuated"] == 0: the
     drives were off) get zero advantage, so they do not enter the policy loss; the critic still learns their values.
+
+    With stillness_loss ({"coef": c, "max_pairs": n}), every minibatch's gradient also holds that of c times the mean
+    distance between the mean actions of consecutive states the env reports as standing (extras["standing"]), on up
+    to n such pairs of the rollout: the sampled actions' noise shakes a standing robot's joints a hundred times above
+    the success test's 0.01 rad/s, so the returns cannot tell a mean action that holds still from one that creeps
+    (the temporal term of Mysore et al. 2021's CAPS, on the states where the task asks for rest).
     """
 
     value_error: EpisodeValueError | None = None
 
     def __init__(self, *args, critic_learning_rate: float | None = None, mask_disabled_actions: bool = False,
-                 action_std_cap: dict | None = None, **kwargs) -> None:
+                 action_std_cap: dict | None = None, stillness_loss: dict | None = None, **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.config_learning_rate = self.learning_rate
         if self.symmetry is not None:
@@ -77,6 +83,12 @@ class FallPPO(PPO):
                  {"params": self.critic.parameters(), "fixed_lr": critic_learning_rate}],
                 lr=self.learning_rate,
             )
+        self.stillness_loss = stillness_loss
+        self.standing: torch.Tensor | None = None  # (T, N) whether each stored step ended standing
+        self.stillness_pairs: torch.Tensor | None = None  # (P, 2) rollout (step, env) of each pair's first state
+        self.stillness_losses: list[float] = []
+        if stillness_loss is not None:
+            self.optimizer.register_step_pre_hook(self._add_stillness_gradient)
 
     def start_iteration(self, iteration: int) -> None:
         """Set the iteration about to be collected; from action_std_cap's iteration on, its cap holds."""
@@ -100,9 +112,34 @@ class FallPPO(PPO):
         return load_iteration
 
     def update(self) -> dict[str, float]:
+        if self.stillness_loss is not None:
+            # pairs (t, t + 1) within one episode whose step t ended standing, so that state t + 1 stands too
+            standing = self.standing[:-1] * (1.0 - self.storage.dones[:-1].squeeze(-1))
+            self.stillness_pairs = standing.nonzero()
+            self.stillness_losses = []
         losses = super().update()
+        if self.stillness_loss is not None:
+            losses["stillness"] = sum(self.stillness_losses) / max(len(self.stillness_losses), 1)
+            self.stillness_pairs = None
         self.start_iteration(self.iteration + 1)
         return losses
+
+    def _add_stillness_gradient(self, optimizer: torch.optim.Optimizer, args: tuple, kwargs: dict) -> None:
+        """Before each of PPO's optimiser steps, add the stillness loss's gradient to the actor's."""
+        pairs = self.stillness_pairs
+        if pairs is None or len(pairs) == 0:
+            return
+        n = int(self.stillness_loss["max_pairs"])
+        if len(pairs) > n:
+            pairs = pairs[torch.randperm(len(pairs), device=pairs.device)[:n]]
+        step, env = pairs[:, 0], pairs[:, 1]
+        obs = self.storage.observations
+        with torch.enable_grad():
+            now, after = self.actor(obs[step, env]), self.actor(obs[step + 1, env])
+            distance = ((after - now).square().sum(dim=-1) + 1e-12).sqrt()  # its gradient stays finite at rest
+            loss = float(self.stillness_loss["coef"]) * distance.mean()
+            loss.backward()
+        self.stillness_losses.append(float(loss.detach()))
 
     def process_env_step(
         self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict
@@ -114,6 +151,12 @@ class FallPPO(PPO):
         error = self.value_error.add(values, rewards, dones, None if truncated is None else truncated.to(self.device))
         if error is not None:
             extras.setdefault("log", {})["Value/error"] = error
+        if self.stillness_loss is not None:
+            if "standing" not in extras:
+                raise KeyError("algorithm.stillness_loss needs the env to report extras['standing']")
+            if self.standing is None:
+                self.standing = torch.zeros_like(self.storage.rewards.squeeze(-1))
+            self.standing[self.storage.step] = extras["standing"].to(self.device)
         if self.mask_disabled_actions:
             if "actuated" not in extras:
                 raise KeyError("algorithm.mask_disabled_actions needs the env to report extras['actuated']")

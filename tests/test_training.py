@@ -103,6 +103,27 @@ def _logging(update, logged: list[dict]):
     return logged_update
 
 
+def test_the_stillness_loss_brings_the_mean_actions_of_consecutive_standing_states_together():
+    def trained(coef: float) -> FallRunner:
+        runner = _runner([*SHORT, f"train.algorithm.stillness_loss={{coef: {coef}, max_pairs: 256}}"])
+        runner.learn(3)
+        return runner
+
+    def distance(runner: FallRunner, obs, step, env) -> float:
+        """Mean distance between the runner's mean actions in the pairs' first and second states."""
+        with torch.no_grad():
+            actor = runner.alg.actor
+            return float((actor(obs[step + 1, env]) - actor(obs[step, env])).norm(dim=-1).mean())
+
+    plain, still = trained(0.0), trained(100.0)  # the same draws: a zero coefficient adds a zero gradient
+    assert still.alg.standing is not None and float(still.alg.standing.sum()) > 0  # the env reports standing steps
+    standing = plain.alg.standing[:-1] * (1.0 - plain.alg.storage.dones[:-1].squeeze(-1))
+    step, env = standing.nonzero().unbind(-1)
+    assert len(step) > 20  # the standing starts of the curriculum
+    obs = plain.alg.storage.observations
+    assert distance(still, obs, step, env) < 0.5 * distance(plain, obs, step, env)
+
+
 def test_the_mirror_loss_from_the_shared_forward_is_rsl_rl_libs_and_leaves_training_unchanged():
     runs = {}
     for symmetry_class in (Symmetry, SharedForwardSymmetry):

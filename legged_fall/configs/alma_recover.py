@@ -365,6 +365,9 @@ class AlmaRecoverTrainCfg(BaseConfig):
         # The action std's cap from an iteration on (rsl_rl_ext.ppo.FallPPO). Uncapped at desired_kl 0.02 the std
         # drifted to 1.3 and the run lay through 2800 (in_training/kl02fade2500/); capped at 0.7 it stood up at 2500.
         action_std_cap = {"max": 0.7, "from_iteration": 0}
+        # {"coef": c, "max_pairs": n}: c times the mean distance between the mean actions of consecutive standing
+        # states joins every minibatch's loss (rsl_rl_ext.ppo.FallPPO); None: off
+        stillness_loss = None
         # left-right mirror augmentation (legged_fall/envs/symmetry.py): every minibatch also holds the mirror of
         # each sample; works for 18 and 12 (arm tucked) actions
         symmetry_cfg = {

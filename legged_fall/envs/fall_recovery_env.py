@@ -221,7 +221,8 @@ class FallRecoveryEnv(InFlight, VecEnv):
         horizon = self.episode_length_buf >= self.max_episode_length
         done = horizon | unstable
         # whether the action just taken drove the joints (the drives were on), before resets clear the counters
-        extras = {"time_outs": unstable.float(), "actuated": self.actuators_enabled_last_step.float(), "log": {}}
+        extras = {"time_outs": unstable.float(), "actuated": self.actuators_enabled_last_step.float(),
+                  "standing": self.standing_in_task_window().float(), "log": {}}
         done_ids = done.nonzero(as_tuple=False).flatten()
         if len(done_ids) > 0:
             extras["log"] = self._episode_log(done_ids, horizon, unstable)
@@ -253,6 +254,12 @@ class FallRecoveryEnv(InFlight, VecEnv):
         if whole.any():
             log["Episode/hard_fall_share"] = hard[whole].float().mean()
         return log
+
+    def standing_in_task_window(self) -> torch.Tensor:
+        """(N,) whether the step just taken ended with the base above the success height, in the task window and
+        with the drives on: the states the success test's stillness is asked of."""
+        up = self.base_height > self.cfg.success.min_base_height
+        return up & self.rewards.in_task_window() & self.actuators_enabled_last_step
 
     def success(self) -> torch.Tensor:
         """(N,) whether each env meets the task's success criterion (success.criterion) now."""
