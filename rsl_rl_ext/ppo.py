@@ -51,9 +51,10 @@ class FallPPO(PPO):
 
     With stillness_loss ({"coef": c, "max_pairs": n}), every minibatch's gradient also holds that of c times the mean
     distance between the mean actions of consecutive states the env reports as standing (extras["standing"]), on up
-    to n such pairs of the rollout: the sampled actions' noise shakes a standing robot's joints a hundred times above
-    the success test's 0.01 rad/s, so the returns cannot tell a mean action that holds still from one that creeps
-    (the temporal term of Mysore et al. 2021's CAPS, on the states where the task asks for rest).
+    to n such pairs of the rollout: at the std's 0.7 cap the sampled actions' noise moves a standing robot's fastest
+    joint at 7 rad/s (median; benchmarks/noise_stillness.py), 700 times the success test's 0.01 rad/s, so the returns
+    cannot tell a mean action that holds still from one that creeps (the temporal term of Mysore et al. 2021's CAPS,
+    on the states where the task asks for rest).
     """
 
     value_error: EpisodeValueError | None = None
