@@ -366,7 +366,9 @@ class AlmaRecoverTrainCfg(BaseConfig):
         # drifted to 1.3 and the run lay through 2800 (in_training/kl02fade2500/); capped at 0.7 it stood up at 2500.
         action_std_cap = {"max": 0.7, "from_iteration": 0}
         # {"coef": c, "max_pairs": n}: c times the mean distance between the mean actions of consecutive standing
-        # states joins every minibatch's loss (rsl_rl_ext.ppo.FallPPO); None: off
+        # states joins every minibatch's loss (rsl_rl_ext.ppo.FallPPO); None: off. At 1 and 0.05 from the seed-2
+        # stream's 4300 it cost the get-up within 100 iterations (0.559 and 0.711 on 512 falls against 0.947;
+        # in_training/gate_fresh_seed2/still1_4300/, still005_4300/)
         stillness_loss = None
         # left-right mirror augmentation (legged_fall/envs/symmetry.py): every minibatch also holds the mirror of
         # each sample; works for 18 and 12 (arm tucked) actions
