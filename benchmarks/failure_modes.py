@@ -4,7 +4,7 @@ On the given falls (the evaluation's first batch, no observation noise, mean act
 horizon (the step after it resets the envs):
 (a) the shares standing and still (the success test), standing but moving and not standing;
 (b) for the standing-but-moving episodes, the joint that moves fastest and its speed, and when the base rose above
-    rise_height for good, against the successes';
+    rise_height for good and how long their actuators stayed off, against the successes';
 (c) the share of the standing episodes that meets the success test at a few times before the horizon;
 (d) for the episodes not standing, how long the actuators stayed off, against all episodes, and how many end with a
     joint wound more than pi from its default (without control.turning_joints the drive's target reaches only
@@ -72,6 +72,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  its speed (rad/s) p10 / p50 / p90: {percentiles(speed[moving, -1].max(axis=1), 3)}")
     print(f"  rose above {args.rise_height} m for good at (s, p10 / p50 / p90): {percentiles(rise_s[moving])}; "
           f"the successes at {percentiles(rise_s[success])}")
+    print(f"  actuators off for (s, p10 / p50 / p90) {percentiles(disabled_s[moving])}; the successes "
+          f"{percentiles(disabled_s[success])}")
 
     before = [(s, round(s / env.dt)) for s in (1.0, 0.5, 0.2, 0.1, env.dt)]
     shares = ", ".join(f"{s:g} s before: {success_t[standing, -k].mean():.3f}" for s, k in before)
