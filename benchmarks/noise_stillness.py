@@ -15,9 +15,8 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
-from benchmarks.common import parse_and_load, policy_analysis_parser
+from benchmarks.common import episode_peaks, parse_and_load, policy_analysis_parser
 from legged_fall.evaluation.controllers import PolicyController
-from legged_fall.evaluation.run import control_steps, start_falls
 
 
 class NoisyPolicyController(PolicyController):
@@ -35,11 +34,11 @@ class NoisyPolicyController(PolicyController):
 def standing_speeds(env, controller: PolicyController, seed: int) -> np.ndarray:
     """The fastest joint's speed (rad/s) at every step that ends standing in the task window."""
     speeds = []
-    with torch.inference_mode():
-        obs = start_falls(env, controller, seed)
-        for _ in control_steps(env, controller, obs, env.max_episode_length - 1):
-            standing = env.standing_in_task_window()
-            speeds.append(env.joint_vel.abs()[standing].max(dim=-1).values.cpu().numpy())
+
+    def record(env) -> None:
+        speeds.append(env.joint_vel.abs()[env.standing_in_task_window()].max(dim=-1).values.cpu().numpy())
+
+    episode_peaks(env, controller, seed, record)
     return np.concatenate(speeds)
 
 

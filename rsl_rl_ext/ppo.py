@@ -114,9 +114,7 @@ class FallPPO(PPO):
 
     def update(self) -> dict[str, float]:
         if self.stillness_loss is not None:
-            # pairs (t, t + 1) within one episode whose step t ended standing, so that state t + 1 stands too
-            standing = self.standing[:-1] * (1.0 - self.storage.dones[:-1].squeeze(-1))
-            self.stillness_pairs = standing.nonzero()
+            self.stillness_pairs = self.standing_pairs()
             self.stillness_losses = []
         losses = super().update()
         if self.stillness_loss is not None:
@@ -124,6 +122,12 @@ class FallPPO(PPO):
             self.stillness_pairs = None
         self.start_iteration(self.iteration + 1)
         return losses
+
+    def standing_pairs(self) -> torch.Tensor:
+        """(P, 2) rollout (step, env) of each pair (t, t + 1) within one episode whose step t ended standing, so that
+        state t + 1 stands too."""
+        standing = self.standing[:-1] * (1.0 - self.storage.dones[:-1].squeeze(-1))
+        return standing.nonzero()
 
     def _add_stillness_gradient(self, optimizer: torch.optim.Optimizer, args: tuple, kwargs: dict) -> None:
         """Before each of PPO's optimiser steps, add the stillness loss's gradient to the actor's."""

@@ -117,8 +117,7 @@ def test_the_stillness_loss_brings_the_mean_actions_of_consecutive_standing_stat
 
     plain, still = trained(0.0), trained(100.0)  # the same draws: a zero coefficient adds a zero gradient
     assert still.alg.standing is not None and float(still.alg.standing.sum()) > 0  # the env reports standing steps
-    standing = plain.alg.standing[:-1] * (1.0 - plain.alg.storage.dones[:-1].squeeze(-1))
-    step, env = standing.nonzero().unbind(-1)
+    step, env = plain.alg.standing_pairs().unbind(-1)
     assert len(step) > 20  # the standing starts of the curriculum
     obs = plain.alg.storage.observations
     assert distance(still, obs, step, env) < 0.5 * distance(plain, obs, step, env)
