@@ -37,9 +37,9 @@ class CheckpointChoice:
     shipped: bool = False
 
 
-def resolve_checkpoint(task: str, load_run: str = "-1", checkpoint: int | Path = -1, experiment: str | None = None,
-                       logs_root: str | Path | None = None) -> CheckpointChoice:
-    """The checkpoint named by --checkpoint <file>, or by --load_run / --checkpoint <iteration>.
+def resolve_checkpoint(task: str, load_run: str = "-1", checkpoint: int | str | Path = -1,
+                       experiment: str | None = None, logs_root: str | Path | None = None) -> CheckpointChoice:
+    """The checkpoint named by --checkpoint <file>, or by --load_run / --checkpoint <iteration or best>.
 
     With neither given and no run of the task's experiment in logs_root, the task's shipped policy
     (resources/policies/<task>/model.pt), saying so; its outputs then go to <logs>/<experiment>/shipped_policy/.

@@ -14,9 +14,10 @@ from legged_fall.playback import env_cfg_from_checkpoint
 from legged_fall.registry import make_cfgs, make_env
 from legged_fall.scripts import learning_curve, train
 from legged_fall.training import make_evaluator, resolve_cfgs, rsl_rl_cfg
+from legged_fall.utils import runs
 from legged_fall.utils.cli import base_parser
-from rsl_rl_ext.checkpoint import read_checkpoint
-from rsl_rl_ext.runner import FallRunner
+from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
+from rsl_rl_ext.runner import BEST_CHECKPOINT, FallRunner, is_better
 from rsl_rl_ext.symmetry import SharedForwardSymmetry
 from rsl_rl_ext.value_error import EpisodeValueError
 
@@ -318,3 +319,27 @@ def test_learning_curve_of_a_run_with_evaluations(tmp_path):
     forked = learning_curve.read_curve([Path(run), Path(resumed), Path(fork)])
     assert [r["iteration"] for r in forked] == [0, 1]
     assert forked[1]["hours"] > forked[0]["hours"] and forked[1]["hours"] != chained[1]["hours"]
+
+
+def test_the_best_scored_checkpoint_is_kept_as_model_best_and_its_record_resumes(tmp_path):
+    overrides = [o for o in SHORT if "eval_episodes" not in o] + ["train.runner.eval_episodes=4",
+                                                                  "train.runner.save_interval=1"]
+    run = Path(train.main(["--task=alma_recover", "--logs_dir", str(tmp_path), "--max_iterations", "3",
+                           *[a for o in overrides for a in ("--override", o)]]))
+    scored = {r["iteration"]: (r["success_rate"], r["return"]) for r in learning_curve.read_curve([run])}
+    assert sorted(scored) == [0, 1, 2]
+    expected = min(i for i in scored if scored[i] == max(scored.values()))  # a tie keeps the earlier
+    best = runs.find_checkpoint(run, runs.checkpoint_arg("best"))
+    assert best == run / BEST_CHECKPOINT
+    assert best.read_bytes() == (run / f"model_{expected}.pt").read_bytes()
+    last = torch.load(run / "model_2.pt", weights_only=False)["infos"]["best_eval"]
+    assert last["iteration"] == expected and last["checkpoint"] == str(run / f"model_{expected}.pt")
+    # the record travels: a resume from model_2 knows the best so far
+    runner = _runner(overrides)
+    runner.load(str(run / "model_2.pt"))
+    assert runner.best_eval == last
+    # higher success wins whatever the return; at equal success the higher return does
+    assert is_better({"success_rate": 0.6, "return": 1.0}, {"success_rate": 0.5, "return": 9.0})
+    assert not is_better({"success_rate": 0.5, "return": 1.0}, {"success_rate": 0.5, "return": 2.0})
+    with pytest.raises(CheckpointError, match="eval_episodes"):
+        runs.find_checkpoint(run.parent, "best")

@@ -29,8 +29,9 @@ def base_parser(description: str) -> argparse.ArgumentParser:
     parser.add_argument("--load_run", default="-1", help="run folder name under logs/<experiment>, -1: latest")
     parser.add_argument("--checkpoint", type=checkpoint_arg, default=-1,
                         help="the path to a checkpoint file (.pt), used as it is; or the iteration of --load_run's "
-                             "model_<iteration>.pt, -1: latest. play and evaluate: with neither flag and no run of "
-                             f"the task, the shipped policy resources/policies/<task>/{SHIPPED_CHECKPOINT}")
+                             "model_<iteration>.pt, -1: latest; or best: its model_best.pt, the best in-training "
+                             "evaluation. play and evaluate: with neither flag and no run of the task, the shipped "
+                             f"policy resources/policies/<task>/{SHIPPED_CHECKPOINT}")
     parser.add_argument("--logs_dir", default=None, help="root of the run folders (default: <repo>/logs)")
     parser.add_argument("--override", action="append", default=[], metavar="KEY=VALUE",
                         help="set any config field, e.g. env.rewards.scales.base_height=300 (repeatable)")

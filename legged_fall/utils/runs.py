@@ -15,6 +15,7 @@ from legged_fall import ROOT_DIR
 # resources/policies/<task>/model.pt: the checkpoint play.py and evaluate.py fall back to when a task has no run
 SHIPPED_POLICIES_DIR = ROOT_DIR / "resources" / "policies"
 SHIPPED_CHECKPOINT = "model.pt"
+BEST = "best"  # --checkpoint best: the run's checkpoint that scored best in training
 
 
 def _checkpoint_error(message: str) -> Exception:
@@ -56,8 +57,16 @@ def find_run(logs_root: Path, experiment: str, load_run: str | int = -1) -> Path
     return run
 
 
-def find_checkpoint(run_dir: Path, checkpoint: int = -1) -> Path:
-    """model_<checkpoint>.pt of a run, or its highest iteration for -1."""
+def find_checkpoint(run_dir: Path, checkpoint: int | str = -1) -> Path:
+    """model_<checkpoint>.pt of a run, its highest iteration for -1, or for "best" the best it scored in training."""
+    if checkpoint == BEST:
+        from rsl_rl_ext.runner import BEST_CHECKPOINT
+
+        best = run_dir / BEST_CHECKPOINT
+        if not best.is_file():
+            raise _checkpoint_error(f"run {run_dir} has no {BEST_CHECKPOINT}: it is written by the in-training "
+                                    f"evaluation (train.runner.eval_episodes > 0) at a save; pass an iteration")
+        return best
     models = {int(m.group(1)): p for p in run_dir.glob("model_*.pt") if (m := re.fullmatch(r"model_(\d+)\.pt", p.name))}
     if not models:
         raise _checkpoint_error(f"run {run_dir} has no model_<iteration>.pt checkpoint")
@@ -73,13 +82,16 @@ def shipped_checkpoint(task: str) -> Path:
     return SHIPPED_POLICIES_DIR / task / SHIPPED_CHECKPOINT
 
 
-def checkpoint_arg(value: str) -> int | Path:
-    """--checkpoint: a path to a .pt file (an existing file, or any value ending in .pt), else an iteration."""
+def checkpoint_arg(value: str) -> int | str | Path:
+    """--checkpoint: a path to a .pt file (an existing file, or any value ending in .pt), "best", else an
+    iteration."""
     path = Path(value).expanduser()
     if value.endswith(".pt") or path.is_file():
         return path
+    if value == BEST:
+        return BEST
     try:
         return int(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is neither an iteration number nor the path to a .pt "
-                                         f"checkpoint file") from None
+        raise argparse.ArgumentTypeError(f"{value!r} is neither an iteration number, 'best', nor the path to a "
+                                         f".pt checkpoint file") from None
