@@ -8,6 +8,7 @@ import yaml
 from rsl_rl.extensions import Symmetry
 
 import legged_fall.tasks  # noqa: F401
+from benchmarks import best_checkpoint_replay
 from legged_fall import ROOT_DIR
 from legged_fall.configs.base_config import to_dict
 from legged_fall.playback import env_cfg_from_checkpoint
@@ -334,6 +335,7 @@ def test_the_best_scored_checkpoint_is_kept_as_model_best_and_its_record_resumes
     assert best.read_bytes() == (run / f"model_{expected}.pt").read_bytes()
     last = torch.load(run / "model_2.pt", weights_only=False)["infos"]["best_eval"]
     assert last["iteration"] == expected and last["checkpoint"] == str(run / f"model_{expected}.pt")
+    assert best_checkpoint_replay.replay([run])[0]["iteration"] == expected  # the replay on older runs: the same rule
     # the record travels: a resume from model_2 knows the best so far
     runner = _runner(overrides)
     runner.load(str(run / "model_2.pt"))
