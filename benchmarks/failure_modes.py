@@ -6,9 +6,10 @@ horizon (the step after it resets the envs):
 (b) for the standing-but-moving episodes, the joint that moves fastest and its speed, and when the base rose above
     rise_height for good and how long their actuators stayed off, against the successes';
 (c) the share of the standing episodes that meets the success test at a few times before the horizon;
-(d) for the episodes not standing, how long the actuators stayed off, against all episodes, and how many end with a
+(d) for the episodes not standing, how long the actuators stayed off, against all episodes, how many end with a
     joint wound more than pi from its default (without control.turning_joints the drive's target reaches only
-    action_scale * clip_actions from the default; with them a wound leg is driven about its own turn).
+    action_scale * clip_actions from the default; with them a wound leg is driven about its own turn), their share of
+    each landing class, and how many end upright (base within upright_deg of up: on its legs, too low) and how high.
 
     python -m benchmarks.failure_modes [--checkpoint resources/policies/alma_recover/model.pt] [--episodes 512]
         [--seed 7] [--rise_height 0.45]
@@ -21,25 +22,33 @@ from collections import Counter
 import numpy as np
 
 from benchmarks.common import episode_peaks, parse_and_load, policy_analysis_parser
+from legged_fall.evaluation import landing
 from legged_fall.evaluation.controllers import PolicyController
 
 
 class StateLog:
-    """Base height, joint speeds and the task's success criterion (env.success) of every env after each policy step."""
+    """Base height, joint speeds, the task's success criterion (env.success), the projected gravity's z and whether
+    the actuators act, of every env after each policy step."""
 
     def __init__(self) -> None:
         self.height: list[np.ndarray] = []
         self.speed: list[np.ndarray] = []
         self.success: list[np.ndarray] = []
+        self.gravity_z: list[np.ndarray] = []
+        self.enabled: list[np.ndarray] = []
 
     def __call__(self, env) -> None:
         self.height.append(env.base_height.cpu().numpy().copy())
         self.speed.append(env.joint_vel.abs().cpu().numpy().copy())
         self.success.append(env.success().cpu().numpy().copy())
+        self.gravity_z.append(env.projected_gravity[:, 2].cpu().numpy().copy())
+        self.enabled.append(env.actuators_enabled_last_step.cpu().numpy().copy())
 
     def arrays(self) -> tuple[np.ndarray, ...]:
-        """(envs, steps) base height in m, (envs, steps, joints) joint speed in rad/s, (envs, steps) success."""
-        return tuple(np.stack(x, axis=1) for x in (self.height, self.speed, self.success))
+        """(envs, steps) base height in m, (envs, steps, joints) joint speed in rad/s, (envs, steps) success,
+        projected gravity z and actuators acting."""
+        return tuple(np.stack(x, axis=1) for x in (self.height, self.speed, self.success, self.gravity_z,
+                                                     self.enabled))
 
 
 def percentiles(x: np.ndarray, digits: int = 2) -> str:
@@ -50,12 +59,13 @@ def percentiles(x: np.ndarray, digits: int = 2) -> str:
 def main(argv: list[str] | None = None) -> None:
     parser = policy_analysis_parser(__doc__, episodes=512)
     parser.add_argument("--rise_height", type=float, default=0.45, help="m; the base above it counts as risen")
+    parser.add_argument("--upright_deg", type=float, default=30.0, help="a base within it of up counts as upright")
     args, loaded = parse_and_load(parser, argv)
     env = loaded.env
     log = StateLog()
     episode_peaks(env, PolicyController(loaded.policy), args.seed, log)
     disabled_s = env.disabled_steps.cpu().numpy() * env.dt  # env.reseed + reset in episode_peaks drew these
-    height, speed, success_t = log.arrays()
+    height, speed, success_t, gravity_z, enabled = log.arrays()
     standing = height[:, -1] > env.cfg.success.min_base_height
     success, down = success_t[:, -1], ~standing
     moving = standing & ~success
@@ -84,6 +94,14 @@ def main(argv: list[str] | None = None) -> None:
     wound = ((env.joint_pos - env.default_joint_pos).abs() > np.pi).any(dim=1).cpu().numpy()
     print(f"  ending with a joint wound more than pi from its default: {wound[down].sum()} of {down.sum()} not "
           f"standing, {wound[standing].sum()} of {standing.sum()} standing")
+    acting = enabled.any(axis=1)
+    onset_gz = np.where(acting, gravity_z[np.arange(len(acting)), enabled.argmax(axis=1)], np.nan)
+    classes = landing.classify(onset_gz)
+    print("  by landing class: " + ", ".join(f"{landing.NAMES[c]} {down[classes == c].sum()} of {(classes == c).sum()}"
+                                               for c in landing.CLASSES))
+    upright = down & (-gravity_z[:, -1] > np.cos(np.radians(args.upright_deg)))
+    print(f"  upright (base within {args.upright_deg:g} deg of up), on its legs too low: {upright.sum()} of "
+          f"{down.sum()}, final base height (m) {percentiles(height[upright, -1])}")
 
 
 if __name__ == "__main__":
