@@ -94,9 +94,9 @@ def main(argv: list[str] | None = None) -> None:
     wound = ((env.joint_pos - env.default_joint_pos).abs() > np.pi).any(dim=1).cpu().numpy()
     print(f"  ending with a joint wound more than pi from its default: {wound[down].sum()} of {down.sum()} not "
           f"standing, {wound[standing].sum()} of {standing.sum()} standing")
-    acting = enabled.any(axis=1)
-    onset_gz = np.where(acting, gravity_z[np.arange(len(acting)), enabled.argmax(axis=1)], np.nan)
-    classes = landing.classify(onset_gz)
+    # as the evaluation classes them: the state before the drives' first step (the task turns them off 0.04 s or more)
+    onset = np.maximum(env.disabled_steps.cpu().numpy() - 1, 0)
+    classes = landing.classify(np.where(enabled.any(axis=1), gravity_z[np.arange(len(onset)), onset], np.nan))
     print("  by landing class: " + ", ".join(f"{landing.NAMES[c]} {down[classes == c].sum()} of {(classes == c).sum()}"
                                                for c in landing.CLASSES))
     upright = down & (-gravity_z[:, -1] > np.cos(np.radians(args.upright_deg)))
