@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from legged_fall.scripts.learning_curve import read_curve
-from rsl_rl_ext.runner import BEST_CHECKPOINT, is_better
+from rsl_rl_ext.runner import BEST_CHECKPOINT, eval_rank, is_better
 
 
 def replay(runs: list[Path]) -> tuple[dict, list[dict]]:
@@ -34,7 +34,7 @@ def main(argv: list[str] | None = None) -> dict:
     best, rows = replay(args.run)
     print(f"{BEST_CHECKPOINT} would hold model_{best['iteration']}.pt: in-training success "
           f"{best['success_rate']:.3f}, return {best['return']:.2f}, at {best['hours']:.2f} h")
-    ranked = sorted(rows, key=lambda r: (r["success_rate"], r["return"]), reverse=True)[: args.top]
+    ranked = sorted(rows, key=eval_rank, reverse=True)[: args.top]
     for row in ranked:
         print(f"  model_{row['iteration']}: success {row['success_rate']:.3f}, return {row['return']:.2f}")
     last = rows[-1]

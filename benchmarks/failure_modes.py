@@ -27,28 +27,25 @@ from legged_fall.evaluation.controllers import PolicyController
 
 
 class StateLog:
-    """Base height, joint speeds, the task's success criterion (env.success), the projected gravity's z and whether
-    the actuators act, of every env after each policy step."""
+    """Base height, joint speeds, the task's success criterion (env.success) and the projected gravity's z of every
+    env after each policy step."""
 
     def __init__(self) -> None:
         self.height: list[np.ndarray] = []
         self.speed: list[np.ndarray] = []
         self.success: list[np.ndarray] = []
         self.gravity_z: list[np.ndarray] = []
-        self.enabled: list[np.ndarray] = []
 
     def __call__(self, env) -> None:
         self.height.append(env.base_height.cpu().numpy().copy())
         self.speed.append(env.joint_vel.abs().cpu().numpy().copy())
         self.success.append(env.success().cpu().numpy().copy())
         self.gravity_z.append(env.projected_gravity[:, 2].cpu().numpy().copy())
-        self.enabled.append(env.actuators_enabled_last_step.cpu().numpy().copy())
 
     def arrays(self) -> tuple[np.ndarray, ...]:
-        """(envs, steps) base height in m, (envs, steps, joints) joint speed in rad/s, (envs, steps) success,
-        projected gravity z and actuators acting."""
-        return tuple(np.stack(x, axis=1) for x in (self.height, self.speed, self.success, self.gravity_z,
-                                                     self.enabled))
+        """(envs, steps) base height in m, (envs, steps, joints) joint speed in rad/s, (envs, steps) success and
+        projected gravity z."""
+        return tuple(np.stack(x, axis=1) for x in (self.height, self.speed, self.success, self.gravity_z))
 
 
 def percentiles(x: np.ndarray, digits: int = 2) -> str:
@@ -64,8 +61,9 @@ def main(argv: list[str] | None = None) -> None:
     env = loaded.env
     log = StateLog()
     episode_peaks(env, PolicyController(loaded.policy), args.seed, log)
-    disabled_s = env.disabled_steps.cpu().numpy() * env.dt  # env.reseed + reset in episode_peaks drew these
-    height, speed, success_t, gravity_z, enabled = log.arrays()
+    disabled = env.disabled_steps.cpu().numpy()  # env.reseed + reset in episode_peaks drew these
+    disabled_s = disabled * env.dt
+    height, speed, success_t, gravity_z = log.arrays()
     standing = height[:, -1] > env.cfg.success.min_base_height
     success, down = success_t[:, -1], ~standing
     moving = standing & ~success
@@ -95,8 +93,8 @@ def main(argv: list[str] | None = None) -> None:
     print(f"  ending with a joint wound more than pi from its default: {wound[down].sum()} of {down.sum()} not "
           f"standing, {wound[standing].sum()} of {standing.sum()} standing")
     # as the evaluation classes them: the state before the drives' first step (the task turns them off 0.04 s or more)
-    onset = np.maximum(env.disabled_steps.cpu().numpy() - 1, 0)
-    classes = landing.classify(np.where(enabled.any(axis=1), gravity_z[np.arange(len(onset)), onset], np.nan))
+    onset = np.clip(disabled - 1, 0, gravity_z.shape[1] - 1)
+    classes = landing.classify(np.where(disabled < gravity_z.shape[1], gravity_z[np.arange(len(onset)), onset], np.nan))
     print("  by landing class: " + ", ".join(f"{landing.NAMES[c]} {down[classes == c].sum()} of {(classes == c).sum()}"
                                                for c in landing.CLASSES))
     upright = down & (-gravity_z[:, -1] > np.cos(np.radians(args.upright_deg)))

@@ -15,9 +15,14 @@ from rsl_rl_ext.checkpoint import read_checkpoint
 BEST_CHECKPOINT = "model_best.pt"
 
 
+def eval_rank(figures: dict) -> tuple[float, float]:
+    """The order of in-training figures, best last: success, a tie broken by the return."""
+    return figures["success_rate"], figures["return"]
+
+
 def is_better(figures: dict[str, float], best: dict | None) -> bool:
-    """Whether in-training figures beat the best so far: higher success, a tie broken by the higher return."""
-    return best is None or (figures["success_rate"], figures["return"]) > (best["success_rate"], best["return"])
+    """Whether in-training figures beat the best so far (eval_rank; at a full tie the earlier stays)."""
+    return best is None or eval_rank(figures) > eval_rank(best)
 
 
 class FallRunner(OnPolicyRunner):
@@ -44,10 +49,11 @@ class FallRunner(OnPolicyRunner):
 
     def save(self, path: str, infos: dict | None = None) -> None:
         # scored before it is written, so that the checkpoint's record of the best includes itself
-        figures = None
+        new_best = False
         if self.evaluator is not None and self._evaluated_at != self.current_learning_iteration:
             figures = self._evaluate()
-            if is_better(figures, self.best_eval):
+            new_best = is_better(figures, self.best_eval)
+            if new_best:
                 self.best_eval = {"iteration": self.current_learning_iteration, "checkpoint": os.path.abspath(path),
                                   **figures}
         infos = {**(infos or {}), "task": self.task, "env_cfg": self.env_cfg_dict, "train_cfg": self.cfg,
@@ -59,7 +65,7 @@ class FallRunner(OnPolicyRunner):
         tmp = f"{path}.tmp"
         super().save(tmp, infos)
         os.replace(tmp, path)  # never leave a half-written checkpoint behind
-        if figures is not None and self.best_eval["iteration"] == self.current_learning_iteration:
+        if new_best:
             best = os.path.join(os.path.dirname(path), BEST_CHECKPOINT)
             shutil.copyfile(path, f"{best}.tmp")
             os.replace(f"{best}.tmp", best)
