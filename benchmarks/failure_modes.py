@@ -9,21 +9,26 @@ horizon (the step after it resets the envs):
 (d) for the episodes not standing, how long the actuators stayed off, against all episodes, how many end with a
     joint wound more than pi from its default (without control.turning_joints the drive's target reaches only
     action_scale * clip_actions from the default; with them a wound leg is driven about its own turn), their share of
-    each landing class, and how many end upright (base within upright_deg of up: on its legs, too low) and how high.
+    each landing class, and how many end upright (base within upright_deg of up: on its legs, too low) and how high,
+    their orientation at the horizon by the landing classes, and how many end with a joint pressed at a stop (the
+    drive's target past it), against the standing.
 
     python -m benchmarks.failure_modes [--checkpoint resources/policies/alma_recover/model.pt] [--episodes 512]
-        [--seed 7] [--rise_height 0.45]
+        [--seed 7] [--rise_height 0.45] [--clamp_targets '.*_HAA']
 """
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 
 import numpy as np
+import torch
+from tensordict import TensorDict
 
 from benchmarks.common import episode_peaks, parse_and_load, policy_analysis_parser
 from legged_fall.evaluation import landing
-from legged_fall.evaluation.controllers import PolicyController
+from legged_fall.evaluation.controllers import Controller, PolicyController
 
 
 class StateLog:
@@ -53,14 +58,54 @@ def percentiles(x: np.ndarray, digits: int = 2) -> str:
     return " / ".join(f"{v:.{digits}f}" for v in np.percentile(x, [10, 50, 90])) if x.size else "-"
 
 
+def matching_joints(pattern: str, joint_names: tuple[str, ...]) -> torch.Tensor:
+    """(J,) bool: the joints whose name fully matches the regular expression."""
+    mask = torch.tensor([re.fullmatch(pattern, name) is not None for name in joint_names])
+    if not mask.any():
+        raise ValueError(f"--clamp_targets {pattern!r} matches no joint; the joints are {joint_names}")
+    return mask
+
+
+class TargetsInsideStops(Controller):
+    """A controller whose drive targets for the given joints are clamped to the joints' range."""
+
+    name = "policy"
+
+    def __init__(self, controller: Controller, joints: torch.Tensor) -> None:
+        self.controller, self.joints = controller, joints
+
+    def start(self, env) -> None:
+        self.controller.start(env)
+
+    def act(self, env, obs: TensorDict) -> torch.Tensor:
+        actions = self.controller.act(env, obs)
+        scale, reference = env.cfg.control.action_scale, env.joint_reference[:, env.actuated]
+        low, high = ((env.joint_limits[env.actuated, i] - reference) / scale for i in (0, 1))
+        clamped = torch.minimum(torch.maximum(actions, low), high)
+        return torch.where(self.joints[env.actuated].to(actions.device), clamped, actions)
+
+
+def pressed_at_stops(env, margin: float) -> np.ndarray:
+    """(envs, joints) bool: the joint lies within margin (rad) of a stop and its drive's last target lies past it."""
+    q, target = env.joint_pos.cpu().numpy(), env.joint_targets.cpu().numpy()
+    low, high = env.joint_limits[:, 0].cpu().numpy(), env.joint_limits[:, 1].cpu().numpy()
+    return ((q < low + margin) & (target < low)) | ((q > high - margin) & (target > high))
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = policy_analysis_parser(__doc__, episodes=512)
     parser.add_argument("--rise_height", type=float, default=0.45, help="m; the base above it counts as risen")
     parser.add_argument("--upright_deg", type=float, default=30.0, help="a base within it of up counts as upright")
+    parser.add_argument("--clamp_targets", default="", help="a counterfactual: the drive targets of the joints "
+                        "matching this regular expression (.*_HAA) clamped to their range, the policy not retrained")
+    parser.add_argument("--stop_margin", type=float, default=0.05, help="rad; a joint this close to a stop is at it")
     args, loaded = parse_and_load(parser, argv)
     env = loaded.env
     log = StateLog()
-    episode_peaks(env, PolicyController(loaded.policy), args.seed, log)
+    controller = PolicyController(loaded.policy)
+    if args.clamp_targets:
+        controller = TargetsInsideStops(controller, matching_joints(args.clamp_targets, env.robot.joint_names))
+    episode_peaks(env, controller, args.seed, log)
     disabled = env.disabled_steps.cpu().numpy()  # env.reseed + reset in episode_peaks drew these
     disabled_s = disabled * env.dt
     height, speed, success_t, gravity_z = log.arrays()
@@ -100,6 +145,17 @@ def main(argv: list[str] | None = None) -> None:
     upright = down & (-gravity_z[:, -1] > np.cos(np.radians(args.upright_deg)))
     print(f"  upright (base within {args.upright_deg:g} deg of up), on its legs too low: {upright.sum()} of "
           f"{down.sum()}, final base height (m) {percentiles(height[upright, -1])}")
+    final = landing.classify(gravity_z[:, -1])
+    print("  their orientation at the horizon, by the same classes: "
+          + ", ".join(f"{landing.NAMES[c]} {(down & (final == c)).sum()}" for c in landing.CLASSES))
+    pressed = pressed_at_stops(env, args.stop_margin)
+    names = env.robot.joint_names
+    print(f"  a joint pressed at a stop (within {args.stop_margin:g} rad of it, the drive's target past it), by joint, "
+          "not standing / standing: " + ", ".join(f"{names[j]} {pressed[down, j].sum()} / {pressed[standing, j].sum()}"
+                                                  for j in np.nonzero(pressed.any(axis=0))[0]))
+    legs = pressed[:, env.robot.columns("legs")].any(axis=1)
+    print(f"  a leg joint pressed at a stop: {legs[down].sum()} of {down.sum()} not standing, "
+          f"{legs[standing].sum()} of {standing.sum()} standing")
 
 
 if __name__ == "__main__":

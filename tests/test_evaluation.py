@@ -279,3 +279,31 @@ def test_controlled_part_leaves_out_the_impact_with_the_drives_off():
     assert part["peak_base_impulse_mean_Ns"] < 0.5 * whole["peak_base_impulse_mean_Ns"]  # ... is left out
     assert part["peak_base_acc_mean_ms2"] < 0.1 * whole["peak_base_acc_mean_ms2"]
     assert part["peak_joint_force_mean_N"] < whole["peak_joint_force_mean_N"]
+
+
+def test_targets_clamped_inside_the_stops_and_joints_pressed_at_them():
+    from benchmarks.failure_modes import TargetsInsideStops, matching_joints, pressed_at_stops
+
+    class Outward(ZeroActionController):
+        def act(self, env, obs):
+            return torch.full((env.num_envs, env.num_actions), 10.0)  # the largest action: targets 5 rad out
+
+    env = make_env(num_envs=2, curriculum__steps=0, init_state__actuators_disabled_s=[0.04, 0.04])
+    haa = matching_joints(".*_HAA", env.robot.joint_names)
+    assert int(haa.sum()) == 4
+    ctrl = TargetsInsideStops(Outward(), haa)
+    env.reset()
+    ctrl.start(env)
+    for _ in range(60):
+        env.step(ctrl.act(env, env.get_observations()))
+    high = env.joint_limits[:, 1]
+    torch.testing.assert_close(env.joint_targets[:, haa], high[haa].expand(2, -1))  # at the stop, not past it
+    assert bool((env.joint_targets[:, ~haa] > high[~haa] - 1e-6).any())  # the other joints' targets pass theirs
+    pressed = pressed_at_stops(env, margin=0.05)
+    assert not pressed[:, haa.numpy()].any()  # a target at the stop does not press
+    q = env.joint_pos[:, ~haa]
+    # every unclamped joint that reached its upper stop is pressed there, its target past it
+    np.testing.assert_array_equal(pressed[:, ~haa.numpy()], (q > high[~haa] - 0.05).numpy())
+    assert pressed[:, ~haa.numpy()].any()
+    with pytest.raises(ValueError, match="matches no joint"):
+        matching_joints("XX", env.robot.joint_names)
