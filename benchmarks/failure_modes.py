@@ -19,7 +19,6 @@ horizon (the step after it resets the envs):
 
 from __future__ import annotations
 
-import re
 from collections import Counter
 
 import numpy as np
@@ -27,6 +26,7 @@ import torch
 from tensordict import TensorDict
 
 from benchmarks.common import episode_peaks, parse_and_load, policy_analysis_parser
+from legged_fall.envs.joint_turns import match_joints
 from legged_fall.evaluation import landing
 from legged_fall.evaluation.controllers import Controller, PolicyController
 
@@ -56,14 +56,6 @@ class StateLog:
 def percentiles(x: np.ndarray, digits: int = 2) -> str:
     """p10 / p50 / p90 of x, or '-' without samples."""
     return " / ".join(f"{v:.{digits}f}" for v in np.percentile(x, [10, 50, 90])) if x.size else "-"
-
-
-def matching_joints(pattern: str, joint_names: tuple[str, ...]) -> torch.Tensor:
-    """(J,) bool: the joints whose name fully matches the regular expression."""
-    mask = torch.tensor([re.fullmatch(pattern, name) is not None for name in joint_names])
-    if not mask.any():
-        raise ValueError(f"--clamp_targets {pattern!r} matches no joint; the joints are {joint_names}")
-    return mask
 
 
 class TargetsInsideStops(Controller):
@@ -104,7 +96,8 @@ def main(argv: list[str] | None = None) -> None:
     log = StateLog()
     controller = PolicyController(loaded.policy)
     if args.clamp_targets:
-        controller = TargetsInsideStops(controller, matching_joints(args.clamp_targets, env.robot.joint_names))
+        clamped = match_joints([args.clamp_targets], env.robot.joint_names, "--clamp_targets")
+        controller = TargetsInsideStops(controller, clamped)
     episode_peaks(env, controller, args.seed, log)
     disabled = env.disabled_steps.cpu().numpy()  # env.reseed + reset in episode_peaks drew these
     disabled_s = disabled * env.dt

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 import torch
 
+from legged_fall.envs.joint_turns import match_joints
 from legged_fall.evaluation import landing
-from legged_fall.evaluation.controllers import DampController, FreezeController, ZeroActionController
+from legged_fall.evaluation.controllers import Controller, DampController, FreezeController, ZeroActionController
 from legged_fall.evaluation.metrics import EpisodeBatch, summarize
 from legged_fall.evaluation.run import evaluate_controller
 from legged_fall.scripts import evaluate
@@ -282,14 +283,14 @@ def test_controlled_part_leaves_out_the_impact_with_the_drives_off():
 
 
 def test_targets_clamped_inside_the_stops_and_joints_pressed_at_them():
-    from benchmarks.failure_modes import TargetsInsideStops, matching_joints, pressed_at_stops
+    from benchmarks.failure_modes import TargetsInsideStops, pressed_at_stops
 
-    class Outward(ZeroActionController):
+    class Outward(Controller):
         def act(self, env, obs):
             return torch.full((env.num_envs, env.num_actions), 10.0)  # the largest action: targets 5 rad out
 
     env = make_env(num_envs=2, curriculum__steps=0, init_state__actuators_disabled_s=[0.04, 0.04])
-    haa = matching_joints(".*_HAA", env.robot.joint_names)
+    haa = match_joints([".*_HAA"], env.robot.joint_names, "--clamp_targets")
     assert int(haa.sum()) == 4
     ctrl = TargetsInsideStops(Outward(), haa)
     env.reset()
@@ -305,5 +306,5 @@ def test_targets_clamped_inside_the_stops_and_joints_pressed_at_them():
     # every unclamped joint that reached its upper stop is pressed there, its target past it
     np.testing.assert_array_equal(pressed[:, ~haa.numpy()], (q > high[~haa] - 0.05).numpy())
     assert pressed[:, ~haa.numpy()].any()
-    with pytest.raises(ValueError, match="matches no joint"):
-        matching_joints("XX", env.robot.joint_names)
+    with pytest.raises(ValueError, match=r"--clamp_targets patterns \['XX'\] match no joint"):
+        match_joints(["XX"], env.robot.joint_names, "--clamp_targets")

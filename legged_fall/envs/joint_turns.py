@@ -17,12 +17,13 @@ import torch
 from legged_fall.utils.in_flight import InFlight
 
 
-def match_joints(patterns: list[str], joint_names: tuple[str, ...]) -> torch.Tensor:
-    """(J,) bool: the joints whose name fully matches one of the regular expressions (".*_KFE")."""
+def match_joints(patterns: list[str], joint_names: tuple[str, ...], option: str = "control.turning_joints"
+                 ) -> torch.Tensor:
+    """(J,) bool: the joints whose name fully matches one of the regular expressions (".*_KFE") of `option`."""
     mask = [any(re.fullmatch(p, name) for p in patterns) for name in joint_names]
     unmatched = [p for p in patterns if not any(re.fullmatch(p, name) for name in joint_names)]
     if unmatched:
-        raise ValueError(f"control.turning_joints patterns {unmatched} match no joint; the joints are {joint_names}")
+        raise ValueError(f"{option} patterns {unmatched} match no joint; the joints are {joint_names}")
     return torch.tensor(mask, dtype=torch.bool)
 
 
