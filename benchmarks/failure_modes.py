@@ -71,8 +71,7 @@ class TargetsInsideStops(Controller):
 
     def act(self, env, obs: TensorDict) -> torch.Tensor:
         actions = self.controller.act(env, obs)
-        scale, reference = env.cfg.control.action_scale, env.joint_reference[:, env.actuated]
-        low, high = ((env.joint_limits[env.actuated, i] - reference) / scale for i in (0, 1))
+        low, high = (env.actions_holding(env.joint_limits[:, i].expand(env.num_envs, -1)) for i in (0, 1))
         clamped = torch.minimum(torch.maximum(actions, low), high)
         return torch.where(self.joints[env.actuated].to(actions.device), clamped, actions)
 
