@@ -3,8 +3,9 @@
 On the given falls (the evaluation's first batch, no observation noise, mean actions), one policy step before the
 horizon (the step after it resets the envs):
 (a) the shares standing and still (the success test), standing but moving and not standing;
-(b) for the standing-but-moving episodes, the joint that moves fastest and its speed, and when the base rose above
-    rise_height for good and how long their actuators stayed off, against the successes';
+(b) for the standing-but-moving episodes, the joint that moves fastest and its speed, the angle and drive target
+    error of the most common such joint against the successes', and when the base rose above rise_height for good
+    and how long their actuators stayed off, against the successes';
 (c) the share of the standing episodes that meets the success test at a few times before the horizon;
 (d) for the episodes not standing, how long the actuators stayed off, against all episodes, how many end with a
     joint wound more than pi from its default (without control.turning_joints the drive's target reaches only
@@ -115,6 +116,14 @@ def main(argv: list[str] | None = None) -> None:
     fastest = Counter(env.robot.joint_names[j] for j in speed[moving, -1].argmax(axis=1))
     print(f"\nstanding but moving ({moving.sum()}): fastest joint {dict(fastest.most_common())}")
     print(f"  its speed (rad/s) p10 / p50 / p90: {percentiles(speed[moving, -1].max(axis=1), 3)}")
+    if fastest:  # where the most common of them stands against its drive target: still on its way, or held
+        name = fastest.most_common(1)[0][0]
+        j = env.robot.joint_names.index(name)
+        angle = env.joint_pos[:, j].cpu().numpy()
+        error = (env.joint_targets - env.joint_pos)[:, j].cpu().numpy()
+        print(f"  {name} (rad, p10 / p50 / p90): angle {percentiles(angle[moving])}, target - angle "
+              f"{percentiles(error[moving])}; the successes {percentiles(angle[success])}, "
+              f"{percentiles(error[success])}")
     print(f"  rose above {args.rise_height} m for good at (s, p10 / p50 / p90): {percentiles(rise_s[moving])}; "
           f"the successes at {percentiles(rise_s[success])}")
     print(f"  actuators off for (s, p10 / p50 / p90) {percentiles(disabled_s[moving])}; the successes "
