@@ -4,8 +4,8 @@ On the given falls (the evaluation's first batch, no observation noise, mean act
 horizon (the step after it resets the envs):
 (a) the shares standing and still (the success test), standing but moving and not standing;
 (b) for the standing-but-moving episodes, the joint that moves fastest and its speed, the angle and drive target
-    error of the most common such joint against the successes', and when the base rose above rise_height for good
-    and how long their actuators stayed off, against the successes';
+    error of the most common such joint against the successes' (and for an arm joint the arm's contacts), and when
+    the base rose above rise_height for good and how long their actuators stayed off, against the successes';
 (c) the share of the standing episodes that meets the success test at a few times before the horizon;
 (d) for the episodes not standing, how long the actuators stayed off, against all episodes, how many end with a
     joint wound more than pi from its default (without control.turning_joints the drive's target reaches only
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections import Counter
 
+import mujoco
 import numpy as np
 import torch
 from tensordict import TensorDict
@@ -30,6 +31,7 @@ from benchmarks.common import episode_peaks, parse_and_load, policy_analysis_par
 from legged_fall.envs.joint_turns import match_joints
 from legged_fall.evaluation import landing
 from legged_fall.evaluation.controllers import Controller, PolicyController
+from resources.robots import alma
 
 
 class StateLog:
@@ -84,6 +86,21 @@ def pressed_at_stops(env, margin: float) -> np.ndarray:
     return ((q < low + margin) & (target < low)) | ((q > high - margin) & (target > high))
 
 
+def arm_contact_pairs(env, episodes: np.ndarray) -> Counter:
+    """In how many of the episodes each pair of bodies touches, over the contacts with an arm link, in env's state."""
+    m = env.sim.model
+    arm = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in alma.ARM_BODIES}
+    pairs: Counter = Counter()
+    for e in np.nonzero(episodes)[0].tolist():
+        data, found = env.sim.get_data(e), set()
+        for c in range(data.ncon):
+            bodies = m.geom_bodyid[data.contact[c].geom1], m.geom_bodyid[data.contact[c].geom2]
+            if arm.intersection(bodies):
+                found.add(" - ".join(sorted(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in bodies)))
+        pairs.update(found or {"no arm contact"})
+    return pairs
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = policy_analysis_parser(__doc__, episodes=512)
     parser.add_argument("--rise_height", type=float, default=0.45, help="m; the base above it counts as risen")
@@ -124,6 +141,9 @@ def main(argv: list[str] | None = None) -> None:
         print(f"  {name} (rad, p10 / p50 / p90): angle {percentiles(angle[moving])}, target - angle "
               f"{percentiles(error[moving])}; the successes {percentiles(angle[success])}, "
               f"{percentiles(error[success])}")
+        if name in alma.ARM_JOINTS:  # a tucked arm's links touch each other and the base: which of them, and how often
+            print(f"  the arm's contacts at the horizon, in how many of them: {dict(arm_contact_pairs(env, moving))}; "
+                  f"of the successes ({success.sum()}): {dict(arm_contact_pairs(env, success))}")
     print(f"  rose above {args.rise_height} m for good at (s, p10 / p50 / p90): {percentiles(rise_s[moving])}; "
           f"the successes at {percentiles(rise_s[success])}")
     print(f"  actuators off for (s, p10 / p50 / p90) {percentiles(disabled_s[moving])}; the successes "

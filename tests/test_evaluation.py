@@ -308,3 +308,18 @@ def test_targets_clamped_inside_the_stops_and_joints_pressed_at_them():
     assert pressed[:, ~haa.numpy()].any()
     with pytest.raises(ValueError, match=r"--clamp_targets patterns \['XX'\] match no joint"):
         match_joints(["XX"], env.robot.joint_names, "--clamp_targets")
+
+
+def test_arm_contact_pairs_count_episodes_per_touching_pair():
+    from benchmarks.failure_modes import arm_contact_pairs
+
+    env = make_env(num_envs=2, curriculum__steps=0, init_state__actuators_disabled_s=[0.04, 0.04])
+    env.reset()
+    for _ in range(200):  # zero actions: the robot falls and lies with its arm on itself and the ground
+        env.step(torch.zeros(env.num_envs, env.num_actions))
+    first, second = (arm_contact_pairs(env, np.array(m)) for m in ([True, False], [False, True]))
+    assert all(n == 1 for n in (*first.values(), *second.values()))  # once per episode, however many contacts
+    assert arm_contact_pairs(env, np.array([True, True])) == first + second
+    assert all(set(alma.ARM_BODIES).intersection(pair.split(" - ")) for pair in first + second)
+    assert any("world" in pair for pair in first + second)
+    assert arm_contact_pairs(env, np.array([False, False])) == {}
