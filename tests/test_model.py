@@ -1,5 +1,7 @@
 """The ALMA model against the facts sheet, and its basic physical behaviour."""
 
+import itertools
+
 import mujoco
 import numpy as np
 import pytest
@@ -137,3 +139,23 @@ def test_upper_arm_never_touches_the_arm_base_over_sh_fle_range(model):
             touching.append(round(float(angle), 3))
     assert low < -1.8 and high > 1.8
     assert not touching, touching
+
+
+def test_folded_forearm_keeps_the_wrist_off_the_shoulder(model):
+    # The wrist capsule and the shoulder cylinder (radii 0.095 m together) pass 0.092 m apart with the forearm
+    # folded flat: past EL_FLE ~3.1 they touch, and the elbow drive pressing them together let the shoulder creep
+    # above the success test's 0.01 rad/s. The elbow stops at 3.0, where they stay 2-5 cm apart over the shoulder's
+    # range with the wrist up to 0.3 rad past its tucked 0.5 (flexed further it meets the shoulder, as a real one).
+    data = mujoco.MjData(model)
+    stand = _stand_state(model, height=2.0)[0].numpy()
+    el, wrist, shoulder = model.joint("EL_FLE"), model.geom("wrist").id, model.geom("shoulder").id
+    assert model.jnt_range[el.id][1] == pytest.approx(3.0)
+    assert alma.ARM_TUCKED["EL_FLE"] <= model.jnt_range[el.id][1]  # the tuck is a pose the arm can reach
+    gaps = []
+    for sh_fle, wr_fle in itertools.product(np.linspace(-1.871, 1.871, 31), np.linspace(-1.57, 0.8, 7)):
+        data.qpos[:] = stand
+        for name, angle in (("EL_FLE", model.jnt_range[el.id][1]), ("SH_FLE", sh_fle), ("WR_FLE", wr_fle)):
+            data.qpos[model.joint(name).qposadr[0]] = angle
+        mujoco.mj_kinematics(model, data)
+        gaps.append(mujoco.mj_geomDistance(model, data, wrist, shoulder, 0.5, None))
+    assert min(gaps) > 0.02, min(gaps)

@@ -32,9 +32,9 @@ DAMAGE_BODIES = (BASE_BODY,) + THIGH_BODIES + SHANK_BODIES + ARM_BODIES
 FOOT_GEOMS = tuple(f"{leg}_foot" for leg in LEGS)
 GROUND_GEOM = "ground"
 
-# Arm folded back over the base: upper arm pointing aft, forearm folded forward above it. It is
-# both the arm's default for the recovery task and the held pose of the arm-tucked ablation.
-ARM_TUCKED = {"SH_ROT": 0.0, "SH_FLE": -1.55, "EL_FLE": 3.1, "FA_ROT": 0.0, "WR_FLE": 0.5, "WR_ROT": 0.0}
+# Arm folded back over the base: upper arm pointing aft, forearm folded forward above it to the elbow's stop
+# (alma.xml). It is both the arm's default for the recovery task and the held pose of the arm-tucked ablation.
+ARM_TUCKED = {"SH_ROT": 0.0, "SH_FLE": -1.55, "EL_FLE": 3.0, "FA_ROT": 0.0, "WR_FLE": 0.5, "WR_ROT": 0.0}
 # Standing stance, feet tilted in under the hips and knees less bent than the common HFE 0.4 / KFE 0.8.
 # Held by the drives alone (zero action) the common stance sags to 0.44-0.50 m, and at friction 0.5 its
 # feet, 0.2 m outboard of the HAA axes, slide out until the base is at 0.32-0.34 m. This one stands

@@ -14,6 +14,12 @@
     own inertia about its axis is 1e-4 kg m^2.
   - HFE and KFE stop at +-3 pi, the facts sheet's mechanical range: limp legs thrown in a fall wound
     knees past it in 24 of 512 falls (to 19 rad) without the stop.
+  - EL_FLE stops at 3.0 rad, not the facts sheet's pi: folded past about 3.1 the wrist capsule rests on the
+    shoulder cylinder (their radii, 0.095 m together, exceed the forearm's 0.092 m offset), and an elbow drive
+    pressing it there lets MuJoCo's soft friction creep the shoulder at 0.01-0.02 rad/s, above the success
+    test's limit; at 3.0 the links stay 2-5 cm apart. A checkpoint trained with the stop at pi succeeds on
+    0.623 of 512 falls, on 0.896 with the stop (and the tuck) at 3.0, not retrained
+    (resources/policies/alma_recover/in_training/elbowstop_fresh/README.md).
 
   Collision geometry: primitives that follow the real envelope (base box with rounded sides,
   end faces to x = +-0.525, lidar bump to z = 0.19, HAA/HFE/KFE drive cylinders r 0.05 x 0.14,
@@ -183,7 +189,7 @@
             <geom name="upper_arm" class="arm" type="capsule" size="0.04" fromto="0.07 0 0 0.37 0 0"/>
             <body name="elbow" pos="0.412 0 0" euler="3.1415927 0 0">
               <inertial pos="0.0068 -0.0848 -0.0006" mass="1.1" diaginertia="0.00138 0.00072 0.00113"/>
-              <joint name="EL_FLE" class="arm" axis="0 0 1" range="-0.05 3.1415927"/>
+              <joint name="EL_FLE" class="arm" axis="0 0 1" range="-0.05 3.0"/>
               <site name="EL_FLE"/>
               <geom name="elbow" class="arm" type="capsule" size="0.045" fromto="0 0 0 0.03 -0.07 0"/>
               <body name="forearm" pos="0.0325 -0.092 0" euler="1.5707963 0 1.5707963">
