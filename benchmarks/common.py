@@ -1,10 +1,11 @@
-"""Shared set-up for the benchmarks: limp robots lying on the ground after a fall, and the options, loading and
-rollout of the analyses of a policy on fixed falls."""
+"""Shared set-up for the benchmarks: limp robots lying on the ground after a fall, the options, loading and
+rollout of the analyses of a policy on fixed falls, and the arm's contacts in a state."""
 
 from __future__ import annotations
 
 import argparse
 
+import mujoco
 import numpy as np
 import torch
 
@@ -61,3 +62,23 @@ def episode_peaks(env, controller, seed: int, on_step=None) -> np.ndarray:
             if on_step is not None:
                 on_step(env)
     return peak.numpy()
+
+
+def arm_body_ids(model: mujoco.MjModel) -> set[int]:
+    """The body ids of ALMA's arm links."""
+    return {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in alma.ARM_BODIES}
+
+
+def arm_contacts(model: mujoco.MjModel, data: mujoco.MjData, arm: set[int]) -> list[tuple[int, int, int]]:
+    """(contact index, body 1, body 2) of each of data's contacts that touches a body in arm."""
+    found = []
+    for c in range(data.ncon):
+        b1, b2 = int(model.geom_bodyid[data.contact[c].geom1]), int(model.geom_bodyid[data.contact[c].geom2])
+        if b1 in arm or b2 in arm:
+            found.append((c, b1, b2))
+    return found
+
+
+def body_pair_name(model: mujoco.MjModel, b1: int, b2: int) -> str:
+    """'a - b', the two bodies' names in alphabetical order."""
+    return " - ".join(sorted(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in (b1, b2)))

@@ -22,16 +22,21 @@ from __future__ import annotations
 
 from collections import Counter
 
-import mujoco
 import numpy as np
 import torch
 from tensordict import TensorDict
 
-from benchmarks.common import episode_peaks, parse_and_load, policy_analysis_parser
+from benchmarks.common import (
+    arm_body_ids,
+    arm_contacts,
+    body_pair_name,
+    episode_peaks,
+    parse_and_load,
+    policy_analysis_parser,
+)
 from legged_fall.envs.joint_turns import match_joints
 from legged_fall.evaluation import landing
 from legged_fall.evaluation.controllers import Controller, PolicyController
-from resources.robots import alma
 
 
 class StateLog:
@@ -89,14 +94,10 @@ def pressed_at_stops(env, margin: float) -> np.ndarray:
 def arm_contact_pairs(env, episodes: np.ndarray) -> Counter:
     """In how many of the episodes each pair of bodies touches, over the contacts with an arm link, in env's state."""
     m = env.sim.model
-    arm = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in alma.ARM_BODIES}
+    arm = arm_body_ids(m)
     pairs: Counter = Counter()
     for e in np.nonzero(episodes)[0].tolist():
-        data, found = env.sim.get_data(e), set()
-        for c in range(data.ncon):
-            bodies = m.geom_bodyid[data.contact[c].geom1], m.geom_bodyid[data.contact[c].geom2]
-            if arm.intersection(bodies):
-                found.add(" - ".join(sorted(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in bodies)))
+        found = {body_pair_name(m, b1, b2) for _, b1, b2 in arm_contacts(m, env.sim.get_data(e), arm)}
         pairs.update(found or {"no arm contact"})
     return pairs
 
@@ -141,7 +142,8 @@ def main(argv: list[str] | None = None) -> None:
         print(f"  {name} (rad, p10 / p50 / p90): angle {percentiles(angle[moving])}, target - angle "
               f"{percentiles(error[moving])}; the successes {percentiles(angle[success])}, "
               f"{percentiles(error[success])}")
-        if name in alma.ARM_JOINTS:  # a tucked arm's links touch each other and the base: which of them, and how often
+        # a tucked arm's links touch each other and the base: which of them, and how often
+        if name in env.robot.joint_groups.get("arm", ()):
             print(f"  the arm's contacts at the horizon, in how many of them: {dict(arm_contact_pairs(env, moving))}; "
                   f"of the successes ({success.sum()}): {dict(arm_contact_pairs(env, success))}")
     print(f"  rose above {args.rise_height} m for good at (s, p10 / p50 / p90): {percentiles(rise_s[moving])}; "

@@ -20,7 +20,15 @@ import mujoco
 import numpy as np
 import torch
 
-from benchmarks.common import TASK, episode_peaks, parse_and_load, policy_analysis_parser
+from benchmarks.common import (
+    TASK,
+    arm_body_ids,
+    arm_contacts,
+    body_pair_name,
+    episode_peaks,
+    parse_and_load,
+    policy_analysis_parser,
+)
 from legged_fall.evaluation.cli import build_baseline
 from legged_fall.evaluation.controllers import PolicyController
 from legged_fall.evaluation.metrics import WINDOWS_S, window_label, window_steps
@@ -52,7 +60,7 @@ class ArmContactSurvey:
         m = env.sim.model
         self.model, self.threshold = m, shoulder_force
         self.shoulder = [env.robot.joint_names.index(j) for j in SHOULDER_JOINTS]
-        self.arm_bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in alma.ARM_BODIES}
+        self.arm_bodies = arm_body_ids(m)
         self.robot_bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in alma.ROBOT_BODIES}
         self.seen: set[int] = set()
         self.kinds: Counter = Counter()
@@ -69,20 +77,17 @@ class ArmContactSurvey:
     def _classify(self, data: mujoco.MjData) -> None:
         """Count the arm contact with the largest normal force as self-contact or ground contact."""
         m, f6, best = self.model, np.zeros(6), (0.0, None)
-        for c in range(data.ncon):
-            b1, b2 = m.geom_bodyid[data.contact[c].geom1], m.geom_bodyid[data.contact[c].geom2]
-            if b1 in self.arm_bodies or b2 in self.arm_bodies:
-                mujoco.mj_contactForce(m, data, c, f6)
-                if abs(f6[0]) > best[0]:
-                    best = (abs(f6[0]), (int(b1), int(b2)))
+        for c, b1, b2 in arm_contacts(m, data, self.arm_bodies):
+            mujoco.mj_contactForce(m, data, c, f6)
+            if abs(f6[0]) > best[0]:
+                best = (abs(f6[0]), (b1, b2))
         if best[1] is None:
             self.kinds["no arm contact"] += 1
             return
         b1, b2 = best[1]
         self_contact = b1 in self.robot_bodies and b2 in self.robot_bodies
         self.kinds["self" if self_contact else "ground"] += 1
-        names = sorted(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in (b1, b2))
-        self.pairs[" - ".join(names)] += 1
+        self.pairs[body_pair_name(m, b1, b2)] += 1
 
 
 def main(argv: list[str] | None = None) -> None:
