@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 import torch
@@ -29,3 +30,22 @@ def read_checkpoint(path: str | Path, expected_task: str | None = None, map_loca
         raise CheckpointError(f"checkpoint {path} was trained on task '{infos['task']}', not '{expected_task}': "
                               f"run with --task={infos['task']} or load a run of '{expected_task}'")
     return data
+
+
+def parameter_names(state_keys: Iterable[str]) -> list[str]:
+    """A model's parameter names in the order its optimiser numbers them (its state dict's, without the buffers)."""
+    return [k for k in state_keys if not k.startswith("obs_normalizer.")]
+
+
+def linear_layers(state_dict: dict) -> list[str]:
+    """The prefixes of an MLPModel's Linear layers, input first ('mlp.0', 'mlp.2', ...)."""
+    return sorted({k.rsplit(".", 1)[0] for k in state_dict if k.startswith("mlp.")}, key=lambda k: int(k[4:]))
+
+
+def write_checkpoint(data: dict, out: Path) -> None:
+    """Save a checkpoint to a new file, whole or not at all; refuse to overwrite one."""
+    if out.exists():
+        raise SystemExit(f"{out} exists; name another file or remove it")
+    tmp = out.with_suffix(".partial")
+    torch.save(data, tmp)
+    tmp.rename(out)

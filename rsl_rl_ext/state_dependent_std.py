@@ -17,15 +17,9 @@ from pathlib import Path
 
 import torch
 
-from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
+from rsl_rl_ext.checkpoint import CheckpointError, linear_layers, parameter_names, read_checkpoint, write_checkpoint
 
 HETEROSCEDASTIC = "HeteroscedasticGaussianDistribution"
-
-
-def _last_layer(actor_state: dict) -> str:
-    """The prefix of the actor MLP's last Linear layer ('mlp.6')."""
-    layers = sorted({k.rsplit(".", 1)[0] for k in actor_state if k.startswith("mlp.")}, key=lambda k: int(k[4:]))
-    return layers[-1]
 
 
 def to_state_dependent_std(checkpoint: dict) -> dict:
@@ -41,7 +35,7 @@ def to_state_dependent_std(checkpoint: dict) -> dict:
     cap = train_cfg["algorithm"].get("action_std_cap")
     std_max = float(cap["max"]) if cap is not None and out["iter"] >= cap["from_iteration"] else math.inf
     log_std = std.clamp(1e-6, std_max).log()
-    layer = _last_layer(actor)
+    layer = linear_layers(actor)[-1]
     weight, bias = actor[f"{layer}.weight"], actor[f"{layer}.bias"]
     actor[f"{layer}.weight"] = torch.cat([weight, torch.zeros_like(weight)])
     actor[f"{layer}.bias"] = torch.cat([bias, log_std])
@@ -52,8 +46,7 @@ def to_state_dependent_std(checkpoint: dict) -> dict:
 
 def _convert_adam_state(optimizer_state: dict, actor_keys: list[str], layer: str) -> None:
     """Drop the std parameter's Adam state and widen the last layer's, in the optimiser's parameter numbering."""
-    params = [k for k in actor_keys if not k.startswith("obs_normalizer.")]  # buffers are not parameters
-    index = {name: i for i, name in enumerate(params)}
+    index = {name: i for i, name in enumerate(parameter_names(actor_keys))}
     state = optimizer_state["state"]
     std_state = state.pop(index["distribution.std_param"], None)
     for name in (f"{layer}.weight", f"{layer}.bias"):
@@ -77,12 +70,7 @@ def main() -> None:
     parser.add_argument("checkpoint", type=Path)
     parser.add_argument("out", type=Path)
     args = parser.parse_args()
-    if args.out.exists():
-        raise SystemExit(f"{args.out} exists; name another file or remove it")
-    converted = to_state_dependent_std(read_checkpoint(args.checkpoint))
-    tmp = args.out.with_suffix(".partial")
-    torch.save(converted, tmp)
-    tmp.rename(args.out)
+    write_checkpoint(to_state_dependent_std(read_checkpoint(args.checkpoint)), args.out)
     print(f"wrote {args.out}: the actor's std now depends on the state ({HETEROSCEDASTIC}, log std)")
 
 
