@@ -4,20 +4,16 @@ import pytest
 import torch
 
 from legged_fall.playback import load_policy
-from legged_fall.scripts import train
 from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
 from rsl_rl_ext.state_dependent_std import HETEROSCEDASTIC, to_state_dependent_std
-
-SMALL = ["--num_envs", "8", "--override", "env.sim.nthread=1", "--override", "train.runner.num_steps_per_env=8",
-         "--override", "train.runner.eval_episodes=0",
-         "--override", "train.algorithm.action_std_cap={max: 0.7, from_iteration: 0}"]
+from tests.checkpoint_runs import STEPS_AFTER_RESUME, adam_steps, resume_small, train_small
 
 
 @pytest.fixture(scope="module")
 def converted(tmp_path_factory):
     logs = tmp_path_factory.mktemp("logs")
-    run = train.main(["--task=alma_recover", "--max_iterations", "2", "--logs_dir", str(logs), "--seed", "3", *SMALL])
-    original = read_checkpoint(f"{run}/model_1.pt")
+    original = read_checkpoint(train_small(logs, "--override",
+                                           "train.algorithm.action_std_cap={max: 0.7, from_iteration: 0}"))
     with torch.no_grad():  # one action's std above the cap, so the conversion must take the capped value
         original["actor_state_dict"]["distribution.std_param"][3] = 0.9
     path = logs / "model_1_state_dependent_std.pt"
@@ -51,15 +47,11 @@ def test_the_converted_policy_gives_the_same_means_and_capped_std_in_every_state
 
 def test_a_run_resumes_from_the_converted_checkpoint_with_its_optimiser_and_learns_a_std_per_state(converted):
     logs, _, path = converted
-    run = train.main(["--task=alma_recover", "--max_iterations", "2", "--logs_dir", str(logs), "--resume",
-                      "--checkpoint", str(path), *SMALL[:2]])
-    trained = read_checkpoint(f"{run}/model_3.pt")
+    trained = resume_small(logs, path)
     weight = trained["actor_state_dict"]["mlp.6.weight"]
     assert weight.shape == (36, 64)
     assert float(weight[18:].abs().max()) > 0  # the std head has learnt to depend on the state
-    # Adam's step counts came over from the checkpoint: 2 iterations before it and 2 after, 5 epochs x 4 minibatches
-    steps = {float(s["step"]) for s in trained["optimizer_state_dict"]["state"].values()}
-    assert steps == {4 * 5 * 4}
+    assert adam_steps(trained) == {STEPS_AFTER_RESUME}  # the step counts came over from the checkpoint
 
 
 def test_only_a_scalar_gaussian_std_converts(converted):

@@ -4,12 +4,10 @@ import pytest
 import torch
 
 from legged_fall.playback import load_policy
-from legged_fall.scripts import train
 from rsl_rl_ext.checkpoint import CheckpointError, read_checkpoint
 from rsl_rl_ext.widen import widen
+from tests.checkpoint_runs import STEPS_AFTER_RESUME, adam_steps, resume_small, train_small
 
-SMALL = ["--num_envs", "8", "--override", "env.sim.nthread=1", "--override", "train.runner.num_steps_per_env=8",
-         "--override", "train.runner.eval_episodes=0"]
 WIDE = [96, 48, 40]  # the task's default is [256, 128, 64]: the test trains it narrower to stay small
 NARROW = ["--override", "train.actor.hidden_dims=[64, 32, 16]", "--override", "train.critic.hidden_dims=[64, 32, 16]"]
 
@@ -17,12 +15,10 @@ NARROW = ["--override", "train.actor.hidden_dims=[64, 32, 16]", "--override", "t
 @pytest.fixture(scope="module")
 def widened(tmp_path_factory):
     logs = tmp_path_factory.mktemp("logs")
-    run = train.main(["--task=alma_recover", "--max_iterations", "2", "--logs_dir", str(logs), "--seed", "3",
-                      *SMALL, *NARROW])
-    original = read_checkpoint(f"{run}/model_1.pt")
+    original = train_small(logs, *NARROW)
     path = logs / "model_1_widened.pt"
-    torch.save(widen(original, WIDE, WIDE), path)
-    return logs, f"{run}/model_1.pt", path
+    torch.save(widen(read_checkpoint(original), WIDE, WIDE), path)
+    return logs, original, path
 
 
 def _actions_and_values(path):
@@ -45,16 +41,12 @@ def test_the_widened_networks_compute_the_same_actions_and_values(widened):
 
 def test_a_run_resumes_from_the_widened_checkpoint_and_trains_the_new_units(widened):
     logs, _, path = widened
-    run = train.main(["--task=alma_recover", "--max_iterations", "2", "--logs_dir", str(logs), "--resume",
-                      "--checkpoint", str(path), *SMALL[:2]])
-    trained = read_checkpoint(f"{run}/model_3.pt")
+    trained = resume_small(logs, path)
     out = trained["actor_state_dict"]["mlp.6.weight"]
     assert out.shape == (18, 40)
     assert float(out[:, 16:].abs().max()) > 0  # the outputs have learnt to read the new units
     assert trained["critic_state_dict"]["mlp.0.weight"].shape[0] == 96
-    # Adam's step counts came over from the checkpoint: 2 iterations before it and 2 after, 5 epochs x 4 minibatches
-    steps = {float(s["step"]) for s in trained["optimizer_state_dict"]["state"].values()}
-    assert steps == {4 * 5 * 4}
+    assert adam_steps(trained) == {STEPS_AFTER_RESUME}  # the step counts came over from the checkpoint
 
 
 def test_widening_refuses_narrower_or_other_depths(widened):
