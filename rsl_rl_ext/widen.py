@@ -2,7 +2,7 @@
 
 Every run of alma_recover so far trained [256, 128, 64]; a larger network from iteration 0 costs the 2500 iterations
 before the robot first stands. The widened network keeps every old weight; a new unit reads all units of the layer
-below (rsl-rl-lib's default Linear init) and is read by none above (weights zero), so the actions and values are
+below (torch's default Linear init) and is read by none above (weights zero), so the actions and values are
 the old ones exactly until PPO's first step, whose gradient reaches the new units' outgoing weights first. The Adam
 moments carry over: the old entries keep theirs, the new ones start with no momentum and the mean second moment of
 their tensor's old entries (a zero second moment would make their first steps several times the rate).
@@ -22,14 +22,13 @@ import torch
 from rsl_rl_ext.checkpoint import CheckpointError, linear_layers, parameter_names, read_checkpoint, write_checkpoint
 
 
-def widen_mlp(state: dict, hidden_dims: list[int], generator: torch.Generator) -> dict[str, torch.Tensor]:
-    """Widen an MLPModel's state dict in place to hidden_dims; return each widened parameter's old tensor."""
+def widen_mlp(state: dict, hidden_dims: list[int], generator: torch.Generator) -> None:
+    """Widen an MLPModel's state dict in place to hidden_dims."""
     layers = linear_layers(state)
     old_dims = [int(state[f"{layer}.weight"].shape[0]) for layer in layers[:-1]]
     if len(hidden_dims) != len(old_dims) or any(new < old for new, old in zip(hidden_dims, old_dims)):
         raise CheckpointError(f"hidden_dims {hidden_dims} cannot hold the trained {old_dims}: give as many layers, "
                               f"each at least as wide")
-    old = {}
     for i, layer in enumerate(layers):
         weight, bias = state[f"{layer}.weight"], state[f"{layer}.bias"]
         rows = hidden_dims[i] if i < len(hidden_dims) else weight.shape[0]
@@ -40,9 +39,7 @@ def widen_mlp(state: dict, hidden_dims: list[int], generator: torch.Generator) -
         new_weight[: weight.shape[0]] = 0.0  # the old units (and the outputs) read none of the new ones below
         new_weight[: weight.shape[0], : weight.shape[1]] = weight
         new_bias[: bias.shape[0]] = bias
-        old[f"{layer}.weight"], old[f"{layer}.bias"] = weight, bias
         state[f"{layer}.weight"], state[f"{layer}.bias"] = new_weight.to(weight), new_bias.to(bias)
-    return old
 
 
 def _embed(old: torch.Tensor, shape: torch.Size, fill: float) -> torch.Tensor:
@@ -60,14 +57,15 @@ def widen(checkpoint: dict, actor_hidden_dims: list[int], critic_hidden_dims: li
     first_index = 0
     for model, dims in (("actor", actor_hidden_dims), ("critic", critic_hidden_dims)):
         weights = out[f"{model}_state_dict"]
-        old = widen_mlp(weights, list(dims), generator)
-        for index, name in enumerate(parameter_names(weights), start=first_index):
+        widen_mlp(weights, list(dims), generator)
+        names = parameter_names(weights)
+        for index, name in enumerate(names, start=first_index):
             moments = state.get(index)
-            if name in old and moments is not None:
+            if moments is not None and moments["exp_avg"].shape != weights[name].shape:
                 moments["exp_avg"] = _embed(moments["exp_avg"], weights[name].shape, 0.0)
                 moments["exp_avg_sq"] = _embed(moments["exp_avg_sq"], weights[name].shape,
                                                float(moments["exp_avg_sq"].mean()))
-        first_index += len(parameter_names(weights))
+        first_index += len(names)
         out["infos"]["train_cfg"][model]["hidden_dims"] = list(dims)
     return out
 
