@@ -554,6 +554,31 @@ def test_smoothness_and_damage_terms_on_hand_built_values():
     assert r._reward_body_yank().tolist() == [3.0 * nb, 3.0 * nb]
 
 
+def test_stop_pressing_counts_the_hip_targets_past_their_stops_in_the_task_window_only():
+    env = make_env(num_envs=3, rewards__scales__stop_pressing=-100.0)
+    names = env.robot.joint_names
+    lf_haa, rh_haa, lf_kfe = (names.index(n) for n in ("LF_HAA", "RH_HAA", "LF_KFE"))
+    low, high = env.joint_limits[:, 0], env.joint_limits[:, 1]
+    env.joint_targets = env.default_joint_pos.repeat(3, 1)
+    env.joint_targets[0, lf_haa] = high[lf_haa] + 0.3
+    env.joint_targets[0, rh_haa] = low[rh_haa] - 0.2
+    env.joint_targets[1, lf_kfe] = high[lf_kfe] + 1.0  # not a hip abduction: not counted
+    env.episode_length_buf[:] = env.max_episode_length - 1  # in the task window
+    assert env.rewards._reward_stop_pressing().tolist() == pytest.approx([0.5, 0.0, 0.0], abs=1e-6)
+    place(env)
+    pressing = env.rewards.compute()
+    env.joint_targets[0] = env.default_joint_pos
+    released = env.rewards.compute()
+    assert float(pressing[0] - released[0]) == pytest.approx(-100.0 * 0.5 * env.dt * env.cfg.rewards.return_scale)
+    env.episode_length_buf[:] = 100  # before the window: the hold costs nothing, even under the dense curriculum
+    env.curriculum.cfg.steps, env.curriculum.cfg.dense_task_weight = 10**6, 1.0
+    released = env.rewards.compute()
+    env.joint_targets[0, lf_haa] = high[lf_haa] + 0.3
+    assert float(env.rewards.compute()[0]) == pytest.approx(float(released[0]), abs=1e-7)
+    with pytest.raises(ValueError, match="rewards.stop_pressing_joints"):
+        make_env(num_envs=1, rewards__scales__stop_pressing=-1.0, rewards__stop_pressing_joints=["NO_SUCH"])
+
+
 def test_joint_stillness_pays_each_still_joint_only_above_the_success_height():
     env = make_env(num_envs=3)
     env.base_height = torch.tensor([0.55, 0.55, 0.3])  # the third lies below the 0.5 m success height

@@ -138,6 +138,10 @@ class AlmaRecoverCfg(BaseConfig):
         # wrist's period-two chatter that fails most standing robots of some checkpoints; paid only with the
         # base above the success height
         sigma_joint_vel = 1.0  # (rad/s)^2, per joint
+        # the joints whose drive targets past their stops the stop_pressing term counts (rad), in the task window only
+        # and never densely: in the last 2 s 80 % of the failed falls press the hips' abduction stops, 0.4 % of the
+        # successes, which press them in the first 3 s to right themselves (wide512 6400, 512 falls of seed 0)
+        stop_pressing_joints = [".*_HAA"]
         # Every term is multiplied by this: returns of O(10), as the paper's Table II (12.9), which a critic
         # reaches in a few iterations; at 1 the returns of 50-2,000 leave it far behind its targets.
         return_scale = 0.01
@@ -155,6 +159,7 @@ class AlmaRecoverCfg(BaseConfig):
             # contact, 0.840 on 512 falls over 4500-4800 against the cap alone's 0.822, within the checkpoints'
             # swing (in_training/armclear_fresh_still/)
             joint_stillness = 0.0
+            stop_pressing = 0.0  # not a term of the paper
             body_collision = -0.2
             # 10x and 30x from the shipped policy: its base acceleration 4-6 % lower, success 0.007-0.014 lower
             # (in_training/mom10/)

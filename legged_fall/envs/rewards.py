@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import torch
 
 from legged_fall.configs.base_config import to_dict
+from legged_fall.envs.joint_turns import match_joints
 from legged_fall.utils.in_flight import InFlight
 
 if TYPE_CHECKING:
@@ -54,6 +55,9 @@ class RecoveryRewards(InFlight):
         self.window_terms = frozenset(self.cfg.task_window_terms) & self.scales.keys()  # the active ones
         self.gated_terms = frozenset(gated)
         self.terms = {name: getattr(self, f"_reward_{name}") for name in self.scales}
+        if "stop_pressing" in self.scales:
+            self.stop_joints = match_joints(self.cfg.stop_pressing_joints, env.robot.joint_names,
+                                            "rewards.stop_pressing_joints").to(env.device)
         self.task_window_steps = int(round(self.cfg.task_window_s / env.dt))
         self.episode_sums = {name: torch.zeros(env.num_envs, device=env.device) for name in self.scales}
 
@@ -113,6 +117,14 @@ class RecoveryRewards(InFlight):
         env = self.env
         still = torch.exp(-env.joint_vel.square() / self.cfg.sigma_joint_vel).mean(dim=-1)
         return still * (env.base_height > env.cfg.success.min_base_height)
+
+    def _reward_stop_pressing(self) -> torch.Tensor:
+        # the rest most failed falls end in: the hips splayed on their abduction stops, their drive targets past them.
+        # Only in the task window, whatever the curriculum's dense weight: the successes press them while righting
+        env = self.env
+        low, high = env.joint_limits[:, 0], env.joint_limits[:, 1]
+        excess = (env.joint_targets - high).clamp(min=0.0) + (low - env.joint_targets).clamp(min=0.0)
+        return torch.sum(excess[:, self.stop_joints], dim=-1) * self.in_task_window()
 
     # -- time-invariant damage terms over the set B ----------------------------------------------
     def _reward_body_collision(self) -> torch.Tensor:
