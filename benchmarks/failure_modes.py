@@ -12,7 +12,9 @@ horizon (the step after it resets the envs):
     action_scale * clip_actions from the default; with them a wound leg is driven about its own turn), their share of
     each landing class, and how many end upright (base within upright_deg of up: on its legs, too low) and how high,
     their orientation at the horizon by the landing classes, and how many end with a joint pressed at a stop (the
-    drive's target past it), against the standing.
+    drive's target past it), against the standing;
+(e) how many successes and failures drive a joint of rewards.stop_pressing_joints past its stop before the task
+    window and in it (the stop_pressing term's premise: the successes press the hips' stops while righting only).
 
     python -m benchmarks.failure_modes [--checkpoint resources/policies/alma_recover/model.pt] [--episodes 512]
         [--seed 7] [--rise_height 0.45] [--clamp_targets '.*_HAA']
@@ -35,6 +37,7 @@ from benchmarks.common import (
     policy_analysis_parser,
 )
 from legged_fall.envs.joint_turns import match_joints
+from legged_fall.envs.rewards import target_excess
 from legged_fall.evaluation import landing
 from legged_fall.evaluation.controllers import Controller, PolicyController
 
@@ -48,8 +51,10 @@ class StateLog:
         self.speed: list[np.ndarray] = []
         self.success: list[np.ndarray] = []
         self.gravity_z: list[np.ndarray] = []
+        self.target_excess: list[np.ndarray] = []
 
     def __call__(self, env) -> None:
+        self.target_excess.append(target_excess(env).cpu().numpy().copy())
         self.height.append(env.base_height.cpu().numpy().copy())
         self.speed.append(env.joint_vel.abs().cpu().numpy().copy())
         self.success.append(env.success().cpu().numpy().copy())
@@ -179,6 +184,17 @@ def main(argv: list[str] | None = None) -> None:
     legs = pressed[:, env.robot.columns("legs")].any(axis=1)
     print(f"  a leg joint pressed at a stop: {legs[down].sum()} of {down.sum()} not standing, "
           f"{legs[standing].sum()} of {standing.sum()} standing")
+
+    # when the joints of the stop_pressing term press their stops: while righting, or in the rest at the horizon
+    excess = np.stack(log.target_excess, axis=1)  # (envs, steps, joints)
+    joints = match_joints(env.cfg.rewards.stop_pressing_joints, names, "rewards.stop_pressing_joints").numpy()
+    pressing = (excess[:, :, joints] > args.stop_margin).any(axis=2)
+    window = round(env.cfg.rewards.task_window_s / env.dt)
+    before, last = pressing[:, :-window].any(axis=1), pressing[:, -window:].any(axis=1)
+    print(f"\n{env.cfg.rewards.stop_pressing_joints} with a drive target more than {args.stop_margin:g} rad past a "
+          f"stop, share of the episodes before the last {env.cfg.rewards.task_window_s:g} s / in them: the successes "
+          f"{before[success].mean():.3f} / {last[success].mean():.3f}, the failures {before[~success].mean():.3f} / "
+          f"{last[~success].mean():.3f}")
 
 
 if __name__ == "__main__":

@@ -24,6 +24,12 @@ def capped_excess(value: torch.Tensor, threshold: float, cap: float) -> torch.Te
     return (value - threshold).clamp(min=0.0, max=cap)
 
 
+def target_excess(env: FallRecoveryEnv) -> torch.Tensor:
+    """(N, J) how far each joint's drive target lies past its stops (rad); 0 inside the range."""
+    low, high = env.joint_limits[:, 0], env.joint_limits[:, 1]
+    return (env.joint_targets - high).clamp(min=0.0) + (low - env.joint_targets).clamp(min=0.0)
+
+
 class RecoveryRewards(InFlight):
     """Sums the active terms, each scaled by its weight times the policy step, and keeps per-term episode sums."""
 
@@ -121,10 +127,7 @@ class RecoveryRewards(InFlight):
     def _reward_stop_pressing(self) -> torch.Tensor:
         # the rest most failed falls end in: the hips splayed on their abduction stops, their drive targets past them.
         # Only in the task window, whatever the curriculum's dense weight: the successes press them while righting
-        env = self.env
-        low, high = env.joint_limits[:, 0], env.joint_limits[:, 1]
-        excess = (env.joint_targets - high).clamp(min=0.0) + (low - env.joint_targets).clamp(min=0.0)
-        return torch.sum(excess[:, self.stop_joints], dim=-1) * self.in_task_window()
+        return torch.sum(target_excess(self.env)[:, self.stop_joints], dim=-1) * self.in_task_window()
 
     # -- time-invariant damage terms over the set B ----------------------------------------------
     def _reward_body_collision(self) -> torch.Tensor:
