@@ -159,7 +159,9 @@ class AlmaRecoverCfg(BaseConfig):
             # contact, 0.840 on 512 falls over 4500-4800 against the cap alone's 0.822, within the checkpoints'
             # swing (in_training/armclear_fresh_still/)
             joint_stillness = 0.0
-            stop_pressing = 0.0  # not a term of the paper
+            # not a term of the paper; off: at -100 from the 1024-env run's 6200, 0.928-0.937 on the 2560 falls over
+            # 6300-6500 against that run's 0.927-0.943, the belly landings unchanged (in_training/stoppress100_6200/)
+            stop_pressing = 0.0
             body_collision = -0.2
             # 10x and 30x from the shipped policy: its base acceleration 4-6 % lower, success 0.007-0.014 lower
             # (in_training/mom10/)
